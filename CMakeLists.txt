@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.20)
+project(gaitlift VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GAITLIFT_BUILD_TESTS "Build unit, CLI and integration tests" ON)
+option(GAITLIFT_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+option(GAITLIFT_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+set(GAITLIFT_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
+option(GAITLIFT_WERROR "Treat warnings as errors" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/scripts/cmake)
+include(GaitliftHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d videoio imgcodecs)
+find_package(assimp REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Where the shared test data lives (beside the checkout, read in place).
+get_filename_component(GAITLIFT_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" ABSOLUTE)
+
+add_subdirectory(src/core)
+add_subdirectory(src/anim)
+add_subdirectory(src/io)
+add_subdirectory(src/camera)
+add_subdirectory(src/reconstruct)
+add_subdirectory(src/retarget)
+add_subdirectory(exporters)
+add_subdirectory(src/synth)
+add_subdirectory(src/cli)
+
+if(GAITLIFT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GAITLIFT_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()
+
+message(STATUS "gaitlift ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, tests ${GAITLIFT_BUILD_TESTS}, "
+               "benchmarks ${GAITLIFT_BUILD_BENCHMARKS}, fuzzers ${GAITLIFT_BUILD_FUZZERS}, "
+               "sanitize '${GAITLIFT_SANITIZE}', werror ${GAITLIFT_WERROR}")
+message(STATUS "gaitlift: shared data at ${GAITLIFT_SHARED_DIR}")

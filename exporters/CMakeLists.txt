@@ -1,0 +1,2 @@
+add_subdirectory(bvh)
+add_subdirectory(gltf)

@@ -1,0 +1,43 @@
+# Helpers shared by every gaitlift target: warnings, sanitizers, aliases.
+
+set(_gaitlift_warnings -Wall -Wextra -Wpedantic)
+if(GAITLIFT_WERROR)
+  list(APPEND _gaitlift_warnings -Werror)
+endif()
+
+set(_gaitlift_sanitize_flags "")
+if(GAITLIFT_SANITIZE)
+  string(REPLACE ";" "," _san "${GAITLIFT_SANITIZE}")
+  set(_gaitlift_sanitize_flags -fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+endif()
+
+function(gaitlift_target_defaults target)
+  target_compile_options(${target} PRIVATE ${_gaitlift_warnings} ${_gaitlift_sanitize_flags})
+  if(_gaitlift_sanitize_flags)
+    target_link_options(${target} PRIVATE ${_gaitlift_sanitize_flags})
+  endif()
+  target_compile_definitions(${target} PRIVATE $<$<CONFIG:Debug>:EIGEN_INITIALIZE_MATRICES_BY_NAN>)
+endfunction()
+
+# gaitlift_add_library(NAME gaitlift_x SRCS ... PUBLIC_LINK_LIBS ... PRIVATE_LINK_LIBS ...)
+function(gaitlift_add_library)
+  cmake_parse_arguments(A "" "NAME" "SRCS;PUBLIC_LINK_LIBS;PRIVATE_LINK_LIBS" ${ARGN})
+  add_library(${A_NAME} STATIC ${A_SRCS})
+  string(REPLACE "gaitlift_" "" _short ${A_NAME})
+  add_library(gaitlift::${_short} ALIAS ${A_NAME})
+  target_include_directories(${A_NAME} PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(${A_NAME} PUBLIC ${A_PUBLIC_LINK_LIBS} PRIVATE ${A_PRIVATE_LINK_LIBS})
+  set_target_properties(${A_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  gaitlift_target_defaults(${A_NAME})
+endfunction()
+
+# gaitlift_add_test(NAME x_test SRCS ... LINK_LIBS ... [LABEL unit/camera])
+function(gaitlift_add_test)
+  cmake_parse_arguments(A "" "NAME;LABEL" "SRCS;LINK_LIBS" ${ARGN})
+  add_executable(${A_NAME} ${A_SRCS})
+  target_link_libraries(${A_NAME} PRIVATE ${A_LINK_LIBS} GTest::gtest_main GTest::gmock)
+  gaitlift_target_defaults(${A_NAME})
+  include(GoogleTest)
+  gtest_discover_tests(${A_NAME} TEST_PREFIX "${A_LABEL}/" DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "unit")
+endfunction()

@@ -1,0 +1,8 @@
+gaitlift_add_library(NAME gaitlift_cli
+  SRCS commands.cc synth_command.cc eval_command.cc
+  PUBLIC_LINK_LIBS gaitlift::core
+  PRIVATE_LINK_LIBS gaitlift::io gaitlift::camera gaitlift::reconstruct gaitlift::synth gaitlift::export_bvh
+                    CLI11::CLI11)
+add_executable(gaitlift main.cc)
+target_link_libraries(gaitlift PRIVATE gaitlift::cli)
+gaitlift_target_defaults(gaitlift)

@@ -1,0 +1,24 @@
+// How the commands plug into the CLI11 app: each adds its subcommand and
+// returns a runner that is called when that subcommand was chosen.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+
+#include "gaitlift/core/status.h"
+
+namespace gaitlift::cli {
+
+// Runs the command; returns its exit code or a Status for bad input.
+using Runner = std::function<StatusOr<int>(std::ostream& out, std::ostream& err)>;
+
+struct Command {
+  CLI::App* app = nullptr;
+  Runner run;
+};
+
+Command AddSynthCommand(CLI::App& app);
+Command AddEvalCommand(CLI::App& app);
+}  // namespace gaitlift::cli

@@ -1,0 +1,67 @@
+#include "gaitlift/cli/commands.h"
+
+#include <ostream>
+#include <vector>
+
+#include "command_registry.h"
+
+namespace gaitlift::cli {
+namespace {
+
+constexpr const char* kDescription =
+    "gaitlift - 3D leg motion from the 2D tracks of a walking person seen by one calibrated camera,\n"
+    "exported as BVH and glTF animation clips.\n"
+    "\n"
+    "Examples:\n"
+    "  gaitlift synth walk.bvh --camera paper -o tracks.csv --truth truth.csv --noise-px 1\n"
+    "  gaitlift eval truth.csv estimate.csv --json\n"
+    "\n"
+    "Exit codes: 0 success, 1 a difference or a failed quality gate, 2 bad usage or bad input.\n"
+    "Run 'gaitlift COMMAND --help' for a command's options.";
+
+}  // namespace
+
+int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  CLI::App app(kDescription, "gaitlift");
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "gaitlift 0.1.0");
+  const std::vector<Command> commands = {AddSynthCommand(app), AddEvalCommand(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    out << app.help();
+    return 0;
+  } catch (const CLI::CallForAllHelp&) {
+    out << app.help("", CLI::AppFormatMode::All);
+    return 0;
+  } catch (const CLI::CallForVersion&) {
+    out << "gaitlift 0.1.0\n";
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    if (argc <= 1) msg = "no command given; run 'gaitlift --help' to list the commands";
+    err << "error: " << msg << "\n";
+    return 2;
+  }
+  for (const Command& command : commands) {
+    if (!command.app->parsed()) continue;
+    try {
+      StatusOr<int> rc = command.run(out, err);
+      if (!rc.ok()) {
+        err << "error: " << rc.status().message() << "\n";
+        return rc.status().code() == StatusCode::kInternal ? 3 : 2;
+      }
+      return *rc;
+    } catch (const std::bad_alloc&) {
+      err << "error: out of memory; the input is too large for this machine\n";
+      return 2;
+    } catch (const std::exception& e) {
+      err << "error: internal: " << e.what() << " (please report)\n";
+      return 3;
+    }
+  }
+  err << "error: no command given; run 'gaitlift --help'\n";
+  return 2;
+}
+
+}  // namespace gaitlift::cli

@@ -1,0 +1,5 @@
+#include <iostream>
+
+#include "gaitlift/cli/commands.h"
+
+int main(int argc, char** argv) { return gaitlift::cli::RunCli(argc, argv, std::cout, std::cerr); }

@@ -1,0 +1,137 @@
+// gaitlift synth: 2D tracks (and the 3D truth) from a motion-capture BVH.
+#include <filesystem>
+#include <ostream>
+
+#include "command_registry.h"
+#include "gaitlift/camera/camera_model.h"
+#include "gaitlift/core/atomic_file.h"
+#include "gaitlift/core/text.h"
+#include "gaitlift/exporters/bvh_document.h"
+#include "gaitlift/io/tracks_csv.h"
+#include "gaitlift/synth/mocap_joints.h"
+#include "gaitlift/synth/synth.h"
+
+namespace gaitlift::cli {
+namespace {
+
+struct SynthArgs {
+  std::string mocap, camera = "paper", output, truth, camera_out, units;
+  synth::SynthOptions options;
+  synth::CameraPlacement placement;
+  bool keep_first_frame = false;
+};
+
+StatusOr<camera::CameraModel> LoadCamera(const std::string& path) {
+  if (path == "paper") return camera::PaperCamera();
+  return camera::ReadCameraFile(path);
+}
+
+std::string DefaultCameraOut(const std::string& tracks) {
+  std::filesystem::path p(tracks);
+  return (p.parent_path() / (p.stem().string() + ".camera.yaml")).string();
+}
+
+StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
+  GAITLIFT_RETURN_IF_ERROR(a.options.Validate());
+  GAITLIFT_RETURN_IF_ERROR(a.placement.Validate());
+  synth::MocapOptions mo;
+  mo.keep_first_frame = a.keep_first_frame;
+  if (!a.units.empty()) {
+    const std::string u = ToLower(a.units);
+    if (u == "m") mo.metres_per_unit = 1.0;
+    else if (u == "cm") mo.metres_per_unit = 0.01;
+    else if (u == "inch" || u == "in") mo.metres_per_unit = 0.0254;
+    else if (u == "cmu") mo.metres_per_unit = 0.0254 / 0.45;
+    else if (const auto v = ParseDouble(u); v && *v > 0 && std::isfinite(*v)) mo.metres_per_unit = *v;
+    else return InvalidArgument("--units: '" + a.units + "' is not m, cm, inch, cmu or a number of metres per unit");
+  }
+  GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera));
+  GAITLIFT_ASSIGN_OR_RETURN(bvh::Document doc, bvh::ReadBvh(a.mocap));
+  synth::MocapReport mocap_report;
+  auto truth = synth::MocapToJoints(doc, mo, &mocap_report);
+  if (!truth.ok()) return truth.status().WithPrefix(a.mocap);
+
+  std::vector<PendingFile> files;
+  const bool placed = !cam.has_extrinsics;
+  std::string cam_path;
+  if (placed) {
+    cam = synth::PlaceLevelCamera(cam, *truth, a.placement);
+    cam_path = a.camera_out.empty() ? DefaultCameraOut(a.output) : a.camera_out;
+    GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(cam_path, {a.mocap, a.camera, a.output}, "camera output"));
+    GAITLIFT_ASSIGN_OR_RETURN(std::string yaml,
+                              camera::FormatCameraYaml(cam, "camera placed by gaitlift synth beside " + a.mocap));
+    files.push_back({cam_path, yaml});
+  }
+  synth::SynthReport report;
+  GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, synth::SynthesiseTracks(*truth, cam, a.options, &report));
+  if (report.observations == 0) {
+    return FailedPrecondition("no joint is visible from this camera (all " + std::to_string(report.offscreen) +
+                              " points are outside the image or behind it); check the camera pose or --distance");
+  }
+  files.insert(files.begin(), PendingFile{a.output, io::FormatTracksCsv(tracks)});
+  if (!a.truth.empty()) files.push_back({a.truth, io::FormatJointsCsv(*truth)});
+  GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(files));
+
+  out << "synth: " << a.mocap << ": " << doc.joints.size() << " joints, " << truth->num_frames() << " frames at "
+      << FormatFixed(1.0 / doc.frame_time_s, 3) << " fps\n";
+  for (const std::string& n : mocap_report.notes) out << "  " << n << "\n";
+  if (placed) {
+    const Eigen::Vector3d c = cam.CentreInWorld();
+    out << "  camera: level, " << FormatFixed(a.placement.distance_m, 2) << " m from the middle of the walk, yaw "
+        << FormatFixed(a.placement.yaw_deg, 1) << " deg to the walking direction, centre (" << FormatFixed(c.x(), 3)
+        << ", " << FormatFixed(c.y(), 3) << ", " << FormatFixed(c.z(), 3) << ") m; written to " << cam_path
+        << "\n";
+  }
+  out << "  points: " << report.observations << " observed, " << report.offscreen << " outside the image, "
+      << report.dropped << " dropped, " << report.outliers << " mistracked; noise "
+      << FormatFixed(a.options.noise_px, 2) << " px, seed " << a.options.seed << "\n";
+  out << "  wrote " << a.output << (a.truth.empty() ? "" : " and " + a.truth) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Command AddSynthCommand(CLI::App& app) {
+  auto args = std::make_shared<SynthArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "synth",
+      "Make 2D tracks of a motion-capture BVH seen by a camera (the bench for reconstruction).\n"
+      "Without extrinsics in the camera file, a level camera is placed beside the walk and written\n"
+      "next to the tracks (TRACKS.camera.yaml).\n"
+      "Example: gaitlift synth walk.bvh --camera paper -o tracks.csv --truth truth.csv --noise-px 1 --yaw 60");
+  sub->add_option("mocap", args->mocap, "Motion-capture BVH (any rotation order, cm/inch/CMU units, Z-up rigs)")
+      ->required();
+  sub->add_option("--camera", args->camera,
+                  "Camera file (OpenCV YAML/JSON or Tsai form), or 'paper' for the paper's 640x480 camera")
+      ->capture_default_str();
+  sub->add_option("-o,--output", args->output, "Tracks CSV to write")->required();
+  sub->add_option("--truth", args->truth, "Also write the 3D ground-truth joints CSV (metres)");
+  sub->add_option("--camera-out", args->camera_out, "Where to write the placed camera (default TRACKS.camera.yaml)");
+  sub->add_option("--noise-px", args->options.noise_px, "Gaussian pixel noise, standard deviation")
+      ->capture_default_str();
+  sub->add_option("--seed", args->options.seed, "Random seed (same seed, same tracks)")->capture_default_str();
+  sub->add_option("--dropout", args->options.dropout, "Probability that a point is missing")->capture_default_str();
+  sub->add_option("--outliers", args->options.outlier_fraction, "Probability that a point is a gross mistrack")
+      ->capture_default_str();
+  sub->add_option("--outlier-px", args->options.outlier_px, "How far a mistrack moves the point, pixels")
+      ->capture_default_str();
+  sub->add_option("--distance", args->placement.distance_m, "Placed camera: metres from the middle of the walk")
+      ->capture_default_str();
+  sub->add_option("--yaw", args->placement.yaw_deg, "Placed camera: degrees between view and walking direction (90 = side)")
+      ->capture_default_str();
+  sub->add_option("--camera-height", args->placement.camera_height_m, "Placed camera: height above the floor, metres")
+      ->capture_default_str();
+  sub->add_option("--units", args->units, "BVH units: m, cm, inch, cmu or metres per unit (default: guessed)");
+  sub->add_flag("--keep-first-frame", args->keep_first_frame, "Never drop a T-pose first frame");
+  sub->add_flag("--keep-offscreen", args->options.keep_offscreen, "Keep points outside the image");
+  return {sub, [args](std::ostream& out, std::ostream&) -> StatusOr<int> {
+            GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->output, {args->mocap, args->camera}, "-o"));
+            if (!args->truth.empty()) {
+              GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->truth, {args->mocap, args->camera, args->output}, "--truth"));
+              if (args->truth == args->output) return InvalidArgument("--truth: must differ from -o");
+            }
+            return RunSynth(*args, out);
+          }};
+}
+
+}  // namespace gaitlift::cli

@@ -1,0 +1,1 @@
+# The retarget module arrives with the retarget/export issue.
