@@ -24,6 +24,9 @@ find_package(assimp REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+if(GAITLIFT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
 
 # Where the shared test data lives (beside the checkout, read in place).
 get_filename_component(GAITLIFT_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" ABSOLUTE)

@@ -89,6 +89,9 @@ class Parser {
     }
     pos_ = 1;
     while (pos_ < tokens_.size()) {
+      if (IEquals(tokens_[pos_].text, "Frames:") || IEquals(tokens_[pos_].text, "Frames")) {
+        return Err(tokens_[pos_].line, "expected MOTION before 'Frames:'");
+      }
       if (!IEquals(tokens_[pos_].text, "ROOT")) {
         return Err(tokens_[pos_].line, "expected ROOT, found '" + std::string(tokens_[pos_].text) + "'");
       }

@@ -1,1 +1,21 @@
-
+gaitlift_add_test(NAME core_test LABEL unit/core
+  SRCS core/text_test.cc core/atomic_file_test.cc
+  LINK_LIBS gaitlift::core)
+gaitlift_add_test(NAME io_test LABEL unit/io
+  SRCS io/tracks_csv_test.cc
+  LINK_LIBS gaitlift::io)
+gaitlift_add_test(NAME camera_test LABEL unit/camera
+  SRCS camera/camera_model_test.cc
+  LINK_LIBS gaitlift::camera opencv_core opencv_calib3d)
+gaitlift_add_test(NAME bvh_test LABEL unit/bvh
+  SRCS bvh/bvh_reader_test.cc
+  LINK_LIBS gaitlift::export_bvh gaitlift_test_support)
+gaitlift_add_test(NAME anim_test LABEL unit/anim
+  SRCS anim/rotation_test.cc
+  LINK_LIBS gaitlift::anim)
+gaitlift_add_test(NAME synth_test LABEL unit/synth
+  SRCS synth/synth_test.cc
+  LINK_LIBS gaitlift::synth gaitlift::io gaitlift_test_support assimp::assimp opencv_core opencv_calib3d)
+gaitlift_add_test(NAME reconstruct_test LABEL unit/reconstruct
+  SRCS reconstruct/metrics_test.cc
+  LINK_LIBS gaitlift::reconstruct)
