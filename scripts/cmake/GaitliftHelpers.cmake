@@ -1,6 +1,11 @@
 # Helpers shared by every gaitlift target: warnings, sanitizers, aliases.
 
 set(_gaitlift_warnings -Wall -Wextra -Wpedantic)
+# GCC 12 reports -Wrestrict false positives inside std::string's operator+
+# at -O2 (GCC bug 105329, fixed in GCC 13); they are not in our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND _gaitlift_warnings -Wno-restrict)
+endif()
 if(GAITLIFT_WERROR)
   list(APPEND _gaitlift_warnings -Werror)
 endif()
