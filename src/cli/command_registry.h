@@ -21,4 +21,5 @@ struct Command {
 
 Command AddSynthCommand(CLI::App& app);
 Command AddEvalCommand(CLI::App& app);
+Command AddReconstructCommand(CLI::App& app);
 }  // namespace gaitlift::cli

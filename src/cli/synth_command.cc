@@ -3,6 +3,7 @@
 #include <ostream>
 
 #include "command_registry.h"
+#include "solve_options.h"
 #include "gaitlift/camera/camera_model.h"
 #include "gaitlift/core/atomic_file.h"
 #include "gaitlift/core/text.h"
@@ -20,11 +21,6 @@ struct SynthArgs {
   synth::CameraPlacement placement;
   bool keep_first_frame = false;
 };
-
-StatusOr<camera::CameraModel> LoadCamera(const std::string& path) {
-  if (path == "paper") return camera::PaperCamera();
-  return camera::ReadCameraFile(path);
-}
 
 std::string DefaultCameraOut(const std::string& tracks) {
   std::filesystem::path p(tracks);

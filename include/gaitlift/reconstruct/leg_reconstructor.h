@@ -1,0 +1,68 @@
+// 3D leg motion from 2D tracks and a calibrated camera.
+//
+// Two solvers share these options and the report:
+// - kRobust (default): a maximum-likelihood fit of a two-leg stick model to
+//   every pixel observation at once (Ceres, robust Cauchy loss). Both legs
+//   swing in near-vertical planes that share the pelvis heading and are
+//   joined by a rigid pelvis; the heading is a smooth piecewise-linear
+//   function of time over overlapping windows, so windows agree where they
+//   meet; limb lengths are constant over the sequence; the hip path and
+//   joint angles are smooth (Gaussian priors on second differences).
+//   Occluded points are filled from the model and flagged.
+// - kGa: the paper's method (Pan & Ma 2003), see paper_ga.h.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gaitlift/camera/camera_model.h"
+#include "gaitlift/core/types.h"
+
+namespace gaitlift::reconstruct {
+
+enum class SolverKind { kRobust, kGa };
+
+struct LegReconstructorOptions {
+  SolverKind solver = SolverKind::kRobust;
+  // Limb lengths in metres. Both or neither; given --height they come from
+  // Winter's segment ratios (thigh 0.245 H, shank 0.246 H).
+  std::optional<double> thigh_m, shank_m;
+  std::optional<double> height_m;
+  bool normalise = false;            // Output leg length 1 instead of metres.
+  double noise_px = 1.0;             // Expected pixel noise (sets the weight of the priors).
+  double robust_loss_px = 3.0;       // Cauchy scale: residuals beyond this are down-weighted.
+  double window_s = 1.0;             // Length of a heading window; neighbours overlap by half.
+  double max_tilt_deg = 5.0;         // Prior on the leg plane's tilt from vertical (1 sigma).
+  int max_iterations = 60;
+  int num_threads = 1;               // Results are identical for any count.
+  std::uint64_t seed = 1;            // For the GA.
+  Status Validate() const;
+};
+
+struct ReconstructionReport {
+  enum class Termination { kConverged, kNoConvergence, kFailure };
+  Termination termination = Termination::kFailure;
+  std::string message = "ReconstructLegs() was not called.";
+  std::string solver;
+  size_t frames = 0;
+  size_t windows = 0;                 // Planes (GA) or heading windows (robust).
+  size_t observations = 0;            // Pixel observations used.
+  size_t filled = 0;                  // Joint-frames filled from the model.
+  size_t outliers = 0;                // Observations with residual > 5 sigma after the fit.
+  double rms_reprojection_error_px = 0.0;  // Over inlying observations.
+  double thigh_m = 0.0, shank_m = 0.0;     // Limb lengths used or found (normalised units if normalised).
+  double pelvis_width_m = 0.0;
+  bool metric = false;                // Output in metres (else normalised, leg length 1).
+  std::string scale_source;           // "given lengths", "height", "floor", "normalised".
+  std::string world_source;           // "camera extrinsics" or "level camera assumed".
+  double seconds = 0.0;
+  std::vector<std::string> warnings;
+  std::string BriefReport() const;
+};
+
+StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const camera::CameraModel& camera,
+                                              const LegReconstructorOptions& options,
+                                              ReconstructionReport* report);
+
+}  // namespace gaitlift::reconstruct

@@ -1,0 +1,58 @@
+#include "solve_options.h"
+
+#include "gaitlift/core/text.h"
+#include "gaitlift/io/tracks_csv.h"
+
+namespace gaitlift::cli {
+
+StatusOr<camera::CameraModel> LoadCamera(const std::string& path) {
+  if (path == "paper") return camera::PaperCamera();
+  return camera::ReadCameraFile(path);
+}
+
+void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
+  sub->add_option("tracks", a->tracks, "Tracks CSV (frame,time,LHip_x,LHip_y,LHip_conf,...)")->required();
+  sub->add_option("--camera", a->camera,
+                  "Camera file (OpenCV YAML/JSON or Tsai form) or 'paper'; with extrinsics the output is in its "
+                  "world frame")
+      ->required();
+  sub->add_option("--solver", a->solver, "robust (default, fast ML fit) or ga (the paper's genetic algorithm)")
+      ->check(CLI::IsMember({"robust", "ga"}))
+      ->capture_default_str();
+  sub->add_option("--thigh", a->thigh_m, "Thigh length hip-knee, metres (with --shank)");
+  sub->add_option("--shank", a->shank_m, "Shank length knee-ankle, metres (with --thigh)");
+  sub->add_option("--height", a->height_m, "Subject height, metres (limb lengths from Winter's ratios)");
+  sub->add_flag("--normalise,--normalize", a->normalise, "Output normalised units (leg length 1), as the paper's Fig. 7");
+  sub->add_option("--noise-px", a->options.noise_px, "Expected tracking noise, pixels")->capture_default_str();
+  sub->add_option("--window", a->options.window_s, "Heading window length, seconds")->capture_default_str();
+  sub->add_option("--max-iterations", a->options.max_iterations, "Solver iterations at most")->capture_default_str();
+  sub->add_option("--threads", a->options.num_threads, "Solver threads (results identical)")->capture_default_str();
+  sub->add_option("--seed", a->options.seed, "Seed of the GA")->capture_default_str();
+  sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
+}
+
+StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ostream& err,
+                                       reconstruct::ReconstructionReport* report) {
+  a.options.solver = a.solver == "ga" ? reconstruct::SolverKind::kGa : reconstruct::SolverKind::kRobust;
+  if (a.thigh_m > 0 || a.shank_m > 0) {
+    a.options.thigh_m = a.thigh_m;
+    a.options.shank_m = a.shank_m;
+    if (!(a.thigh_m > 0) || !(a.shank_m > 0)) return InvalidArgument("--thigh and --shank: give both (metres)");
+  }
+  if (a.height_m != 0) a.options.height_m = a.height_m;
+  a.options.normalise = a.normalise;
+  GAITLIFT_RETURN_IF_ERROR(a.options.Validate());
+  GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera));
+  std::vector<std::string> warnings;
+  GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, io::ReadTracksCsv(a.tracks, &warnings));
+  auto joints = reconstruct::ReconstructLegs(tracks, cam, a.options, report);
+  if (!joints.ok()) return joints.status().WithPrefix(a.tracks);
+  if (!a.quiet) {
+    for (const std::string& w : warnings) err << "warning: " << w << "\n";
+    for (const std::string& w : report->warnings) err << "warning: " << w << "\n";
+    out << report->BriefReport() << "\n";
+  }
+  return joints;
+}
+
+}  // namespace gaitlift::cli

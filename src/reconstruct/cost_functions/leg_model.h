@@ -1,0 +1,242 @@
+// The two-leg stick model, templated for Ceres autodiff.
+//
+// World: +Y up. A heading window holds (psi, tilt_left, tilt_right): the
+// pelvis faces fwd = (sin psi, 0, cos psi), its left is up x fwd =
+// (cos psi, 0, -sin psi). Each leg swings in the plane through its hip
+// spanned by fwd and its "down" axis, -Y tilted by tilt about fwd. Frame
+// parameters: the mid-hip M (3), per leg the thigh angle alpha from down
+// towards fwd and the knee flexion beta (shank at alpha - beta), and per
+// foot point (toe, heel) its absolute angle phi in the leg plane. Globals:
+// (half pelvis width h, scale s, thigh ratio r, toe length, heel length,
+// ankle height above the floor in stance);
+// thigh = s r, shank = s (1 - r).
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+
+namespace gaitlift::reconstruct::model {
+
+enum GlobalIndex {
+  kHalfWidth = 0,
+  kScale = 1,
+  kThighRatio = 2,
+  kToeLength = 3,
+  kHeelLength = 4,
+  kAnkleHeight = 5,
+  kNumGlobals = 6
+};
+enum WindowIndex { kHeading = 0, kTiltLeft = 1, kTiltRight = 2, kYawLeft = 3, kYawRight = 4, kNumWindow = 5 };
+// The mid-hip block: position (3) and the pelvis yaw about +Y relative to the heading.
+enum MidIndex { kPelvisYaw = 3, kNumMid = 4 };
+
+template <typename T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+
+template <typename T>
+struct Frame {
+  Vec3<T> fwd, left, down;  // The leg plane's axes.
+  Vec3<T> pelvis_left;      // Direction from the mid-hip to the left hip.
+};
+
+// Plane axes of leg `side` (0 left, 1 right) at interpolation weight w between windows a and b.
+template <typename T>
+Frame<T> LegFrame(const T* mid, const T* win_a, const T* win_b, double w, int side) {
+  const T heading = (1.0 - w) * win_a[kHeading] + w * win_b[kHeading];
+  const T psi = heading + (1.0 - w) * win_a[kYawLeft + side] + w * win_b[kYawLeft + side];
+  const T tilt = (1.0 - w) * win_a[kTiltLeft + side] + w * win_b[kTiltLeft + side];
+  Frame<T> f;
+  using std::cos;
+  using std::sin;
+  f.fwd = Vec3<T>(sin(psi), T(0), cos(psi));
+  f.left = Vec3<T>(cos(psi), T(0), -sin(psi));
+  const T pelvis = heading + mid[kPelvisYaw];
+  f.pelvis_left = Vec3<T>(cos(pelvis), T(0), -sin(pelvis));
+  // Tilt moves the foot outwards for positive angles on either side.
+  const T out = side == 0 ? T(1) : T(-1);
+  f.down = Vec3<T>(T(0), -cos(tilt), T(0)) + f.left * (out * sin(tilt));
+  return f;
+}
+
+template <typename T>
+Vec3<T> Hip(const T* mid, const Frame<T>& fr, const T* glob, int side) {
+  const T sign = side == 0 ? T(1) : T(-1);
+  return Vec3<T>(mid[0], mid[1], mid[2]) + fr.pelvis_left * (sign * glob[kHalfWidth]);
+}
+
+template <typename T>
+Vec3<T> Along(const Frame<T>& fr, const T& angle) {
+  using std::cos;
+  using std::sin;
+  return fr.down * cos(angle) + fr.fwd * sin(angle);
+}
+
+template <typename T>
+Vec3<T> Knee(const Vec3<T>& hip, const Frame<T>& fr, const T* leg, const T* glob) {
+  return hip + Along(fr, leg[0]) * (glob[kScale] * glob[kThighRatio]);
+}
+
+template <typename T>
+Vec3<T> Ankle(const Vec3<T>& knee, const Frame<T>& fr, const T* leg, const T* glob) {
+  return knee + Along(fr, T(leg[0] - leg[1])) * (glob[kScale] * (T(1) - glob[kThighRatio]));
+}
+
+// Pinhole projection (undistorted pixels) of a world point.
+struct Pinhole {
+  Eigen::Matrix3d R;  // cam_from_world
+  Eigen::Vector3d t;
+  double fx, fy, cx, cy;
+
+  template <typename T>
+  void Residual(const Vec3<T>& p, double u, double v, double inv_sigma, T* r) const {
+    const Vec3<T> c = R.cast<T>() * p + t.cast<T>();
+    // Points behind the camera get a large but finite residual.
+    const T z = c[2] > T(1e-6) ? c[2] : T(1e-6);
+    r[0] = (fx * c[0] / z + cx - u) * inv_sigma;
+    r[1] = (fy * c[1] / z + cy - v) * inv_sigma;
+  }
+};
+
+struct Observation {
+  const Pinhole* cam;
+  double u, v, inv_sigma, w;  // w: window interpolation weight.
+  int side;
+};
+
+struct HipCost {
+  Observation o;
+  template <typename T>
+  bool operator()(const T* mid, const T* wa, const T* wb, const T* glob, T* r) const {
+    const Frame<T> fr = LegFrame(mid, wa, wb, o.w, o.side);
+    o.cam->Residual(Hip(mid, fr, glob, o.side), o.u, o.v, o.inv_sigma, r);
+    return true;
+  }
+};
+
+struct KneeCost {
+  Observation o;
+  template <typename T>
+  bool operator()(const T* mid, const T* leg, const T* wa, const T* wb, const T* glob, T* r) const {
+    const Frame<T> fr = LegFrame(mid, wa, wb, o.w, o.side);
+    o.cam->Residual(Knee(Hip(mid, fr, glob, o.side), fr, leg, glob), o.u, o.v, o.inv_sigma, r);
+    return true;
+  }
+};
+
+struct AnkleCost {
+  Observation o;
+  template <typename T>
+  bool operator()(const T* mid, const T* leg, const T* wa, const T* wb, const T* glob, T* r) const {
+    const Frame<T> fr = LegFrame(mid, wa, wb, o.w, o.side);
+    const Vec3<T> knee = Knee(Hip(mid, fr, glob, o.side), fr, leg, glob);
+    o.cam->Residual(Ankle(knee, fr, leg, glob), o.u, o.v, o.inv_sigma, r);
+    return true;
+  }
+};
+
+// Toe (point 0) or heel (point 1), at an absolute angle in the leg plane.
+struct FootCost {
+  Observation o;
+  int point;
+  template <typename T>
+  bool operator()(const T* mid, const T* leg, const T* foot, const T* wa, const T* wb, const T* glob, T* r) const {
+    const Frame<T> fr = LegFrame(mid, wa, wb, o.w, o.side);
+    const Vec3<T> ankle = Ankle(Knee(Hip(mid, fr, glob, o.side), fr, leg, glob), fr, leg, glob);
+    const Vec3<T> p = ankle + Along(fr, foot[0]) * glob[kToeLength + point];
+    o.cam->Residual(p, o.u, o.v, o.inv_sigma, r);
+    return true;
+  }
+};
+
+// Gaussian prior on the second difference of an N-vector over three frames.
+template <int N>
+struct SecondDifference {
+  std::array<double, N> inv_sigma;
+  template <typename T>
+  bool operator()(const T* a, const T* b, const T* c, T* r) const {
+    for (int i = 0; i < N; ++i) r[i] = (a[i] - 2.0 * b[i] + c[i]) * inv_sigma[i];
+    return true;
+  }
+};
+
+// Gaussian prior pulling one parameter towards zero.
+struct ZeroPrior {
+  int index;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* a, T* r) const {
+    r[0] = a[index] * inv_sigma;
+    return true;
+  }
+};
+
+// Gaussian prior on the change of the heading between windows and on the tilts.
+struct WindowPrior {
+  double inv_sigma_heading, inv_sigma_tilt, inv_sigma_yaw;
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* r) const {
+    r[0] = (b[kHeading] - a[kHeading]) * inv_sigma_heading;
+    r[1] = b[kTiltLeft] * inv_sigma_tilt;
+    r[2] = b[kTiltRight] * inv_sigma_tilt;
+    r[3] = b[kYawLeft] * inv_sigma_yaw;
+    r[4] = b[kYawRight] * inv_sigma_yaw;
+    return true;
+  }
+};
+
+struct TiltPrior {
+  double inv_sigma_tilt, inv_sigma_yaw;
+  template <typename T>
+  bool operator()(const T* a, T* r) const {
+    r[0] = a[kTiltLeft] * inv_sigma_tilt;
+    r[1] = a[kTiltRight] * inv_sigma_tilt;
+    r[2] = a[kYawLeft] * inv_sigma_yaw;
+    r[3] = a[kYawRight] * inv_sigma_yaw;
+    return true;
+  }
+};
+
+// Prior on the ankle's height above the floor in stance, relative to the leg.
+struct AnkleHeightPrior {
+  double ratio, inv_sigma_ratio;
+  template <typename T>
+  bool operator()(const T* glob, T* r) const {
+    r[0] = (glob[kAnkleHeight] / glob[kScale] - ratio) * inv_sigma_ratio;
+    return true;
+  }
+};
+
+// Prior on the pelvis half width relative to the leg length.
+struct PelvisPrior {
+  double ratio, inv_sigma_ratio;
+  template <typename T>
+  bool operator()(const T* glob, T* r) const {
+    r[0] = (glob[kHalfWidth] / glob[kScale] - ratio) * inv_sigma_ratio;
+    return true;
+  }
+};
+
+// The lower ankle of a frame stands on the floor (y = 0) at ankle height
+// ratio * leg length: scale from the floor when limb lengths are unknown.
+struct FloorCost {
+  double w;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* mid, const T* leg_l, const T* leg_r, const T* wa, const T* wb, const T* glob,
+                  T* r) const {
+    T y[2];
+    const T* legs[2] = {leg_l, leg_r};
+    for (int s = 0; s < 2; ++s) {
+      const Frame<T> fr = LegFrame(mid, wa, wb, w, s);
+      y[s] = Ankle(Knee(Hip(mid, fr, glob, s), fr, legs[s], glob), fr, legs[s], glob)[1];
+    }
+    const T low = y[0] < y[1] ? y[0] : y[1];
+    r[0] = (low - glob[kAnkleHeight]) * inv_sigma;
+    return true;
+  }
+};
+
+}  // namespace gaitlift::reconstruct::model

@@ -1,0 +1,180 @@
+#include "gaitlift/reconstruct/leg_reconstructor.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "gaitlift/core/text.h"
+#include "paper_ga.h"
+#include "robust_solver.h"
+
+namespace gaitlift::reconstruct {
+namespace {
+constexpr double kThighPerHeight = 0.245, kShankPerHeight = 0.246;  // Winter 2009, Fig. 4.1.
+constexpr double kAnkleHeightPerLeg = 0.039 / 0.491;
+constexpr long long kMaxGapFrames = 100000;
+}  // namespace
+
+Status LegReconstructorOptions::Validate() const {
+  if (thigh_m.has_value() != shank_m.has_value()) return InvalidArgument("--thigh and --shank: give both or neither");
+  if (thigh_m && (!(*thigh_m > 0.05 && *thigh_m < 2.0) || !(*shank_m > 0.05 && *shank_m < 2.0))) {
+    return InvalidArgument("--thigh/--shank: limb lengths must be in metres, between 0.05 and 2");
+  }
+  if (height_m && !(*height_m > 0.3 && *height_m < 3.0)) return InvalidArgument("--height: must be in metres, between 0.3 and 3");
+  if (height_m && thigh_m) return InvalidArgument("--height: give either --height or --thigh/--shank, not both");
+  if (!(noise_px > 0) || !std::isfinite(noise_px)) return InvalidArgument("--noise-px: must be > 0");
+  if (!(window_s > 0.05) || !std::isfinite(window_s)) return InvalidArgument("--window: must be more than 0.05 s");
+  if (max_iterations < 1) return InvalidArgument("--max-iterations: must be >= 1");
+  if (num_threads < 1) return InvalidArgument("--threads: must be >= 1");
+  return Status::Ok();
+}
+
+std::string ReconstructionReport::BriefReport() const {
+  std::string s = solver + ": " + std::to_string(frames) + " frames, " + std::to_string(windows) + " " +
+                  (solver == "ga" ? "planes" : "heading windows") + ", " + std::to_string(observations) +
+                  " observations, RMS reprojection " + FormatFixed(rms_reprojection_error_px, 3) + " px, " +
+                  std::to_string(outliers) + " outliers, " + std::to_string(filled) + " joint-frames filled\n";
+  const std::string unit = metric ? " m" : " (leg length 1)";
+  s += "  limbs: thigh " + FormatFixed(thigh_m, 4) + unit + ", shank " + FormatFixed(shank_m, 4) + unit +
+       ", pelvis " + FormatFixed(pelvis_width_m, 4) + unit + "; scale from " + scale_source + "; world from " +
+       world_source + "\n";
+  s += "  time " + FormatFixed(seconds, 3) + " s (" +
+       FormatFixed(seconds > 0 ? static_cast<double>(frames) / seconds : 0.0, 0) + " frames/s); " + message;
+  return s;
+}
+
+StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraModel& camera,
+                                   const LegReconstructorOptions& options) {
+  GAITLIFT_RETURN_IF_ERROR(tracks.Validate());
+  GAITLIFT_RETURN_IF_ERROR(camera.Validate());
+  SolverInput in;
+  in.tracks = &tracks;
+  in.camera = camera;
+  for (int side = 0; side < 2; ++side) {
+    const LegJoints lj = LegOf(static_cast<Side>(side));
+    in.legs[side] = tracks.has_joint[JointIndex(lj.hip)] && tracks.has_joint[JointIndex(lj.knee)] &&
+                    tracks.has_joint[JointIndex(lj.ankle)];
+  }
+  if (!in.legs[0] && !in.legs[1]) {
+    return InvalidArgument("tracks: need the hip, knee and ankle columns of at least one leg (LHip LKnee LAnkle or "
+                           "RHip RKnee RAnkle)");
+  }
+  auto both = [&](Joint l, Joint r) {
+    return (!in.legs[0] || tracks.has_joint[JointIndex(l)]) && (!in.legs[1] || tracks.has_joint[JointIndex(r)]);
+  };
+  in.toe = both(Joint::kLToe, Joint::kRToe);
+  in.heel = both(Joint::kLHeel, Joint::kRHeel);
+  const size_t n = tracks.num_frames();
+  if (n < 4) return InvalidArgument("tracks: " + std::to_string(n) + " frames; at least 4 are needed");
+  if (tracks.frames.back() - tracks.frames.front() + 1 != static_cast<long long>(n)) {
+    return InvalidArgument("tracks: frame numbers have gaps (frame " + std::to_string(tracks.frames.front()) +
+                           " to " + std::to_string(tracks.frames.back()) + " in " + std::to_string(n) +
+                           " rows); write a row for every frame, with empty cells where a joint is not seen");
+  }
+  (void)kMaxGapFrames;
+  // Frame rate from the times, else 30 fps.
+  std::vector<double> dts;
+  for (size_t f = 1; f < n; ++f) {
+    if (!std::isnan(tracks.times_s[f]) && !std::isnan(tracks.times_s[f - 1])) {
+      dts.push_back(tracks.times_s[f] - tracks.times_s[f - 1]);
+    }
+  }
+  if (!dts.empty()) {
+    std::nth_element(dts.begin(), dts.begin() + static_cast<long>(dts.size() / 2), dts.end());
+    in.fps = 1.0 / dts[dts.size() / 2];
+  }
+  if (!camera.has_extrinsics) {
+    // Level camera at the origin: x_cam = x, y_cam = -y, z_cam = -z.
+    in.camera.cam_from_world_rotation = Eigen::Vector3d(1, -1, -1).asDiagonal();
+    in.camera.cam_from_world_translation_m.setZero();
+  }
+  in.world_from_extrinsics = camera.has_extrinsics;
+  if (options.thigh_m) {
+    in.thigh_m = *options.thigh_m;
+    in.shank_m = *options.shank_m;
+  } else if (options.height_m) {
+    in.thigh_m = kThighPerHeight * *options.height_m;
+    in.shank_m = kShankPerHeight * *options.height_m;
+  }
+  in.pixels.resize(n);
+  size_t seen = 0;
+  for (size_t f = 0; f < n; ++f) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      const Observation2d& o = tracks.points[f][j];
+      if (!o.valid()) {
+        in.pixels[f][j].setConstant(kNaN);
+        continue;
+      }
+      const Eigen::Vector3d b = camera.CamFromImg(Eigen::Vector2d(o.x_px, o.y_px));
+      in.pixels[f][j] = Eigen::Vector2d(camera.fx_px * b.x() / b.z() + camera.cx_px,
+                                        camera.fy_px * b.y() / b.z() + camera.cy_px);
+      ++seen;
+    }
+  }
+  if (seen == 0) return InvalidArgument("tracks: no joint is observed in any frame");
+  return in;
+}
+
+StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const camera::CameraModel& camera,
+                                              const LegReconstructorOptions& options,
+                                              ReconstructionReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  *report = ReconstructionReport();
+  GAITLIFT_RETURN_IF_ERROR(options.Validate());
+  GAITLIFT_ASSIGN_OR_RETURN(SolverInput in, PrepareInput(tracks, camera, options));
+  report->frames = tracks.num_frames();
+  const bool known = in.thigh_m > 0;
+  report->world_source = in.world_from_extrinsics ? "camera extrinsics" : "level camera assumed, floor from the feet";
+  report->scale_source = options.thigh_m ? "given limb lengths"
+                         : options.height_m ? "height (Winter's ratios)"
+                         : (in.world_from_extrinsics && !options.normalise) ? "the floor under the stance foot"
+                                                                             : "none (normalised, leg length 1)";
+  StatusOr<JointTrajectories3d> solved = options.solver == SolverKind::kGa ? SolvePaperGa(in, options, report)
+                                                                           : SolveRobust(in, options, report);
+  if (!solved.ok()) return solved.status();
+  JointTrajectories3d out = std::move(solved).value();
+  report->solver = options.solver == SolverKind::kGa ? "ga" : "robust";
+  report->metric = known || (in.world_from_extrinsics && !options.normalise);
+  const double leg = report->thigh_m + report->shank_m;
+  if (!in.world_from_extrinsics) {
+    // The floor under the feet: the lower ankle rests at ankle height.
+    std::vector<double> lows;
+    for (size_t f = 0; f < out.num_frames(); ++f) {
+      double low = INFINITY;
+      for (Joint j : {Joint::kLAnkle, Joint::kRAnkle}) {
+        if (out.has_joint[JointIndex(j)]) low = std::min(low, out.at(f, j).y());
+      }
+      if (std::isfinite(low)) lows.push_back(low);
+    }
+    if (!lows.empty()) {
+      std::sort(lows.begin(), lows.end());
+      const double floor_y = lows[lows.size() / 20] - kAnkleHeightPerLeg * leg;
+      for (auto& row : out.positions) {
+        for (auto& p : row) p.y() -= floor_y;
+      }
+      report->warnings.push_back("the camera file has no extrinsics: the camera is taken as level and the floor is "
+                                 "placed under the feet (camera " +
+                                 FormatFixed(-floor_y, 3) + (report->metric ? " m" : "") + " above it)");
+    }
+  }
+  if (options.normalise && report->metric && leg > 0) {
+    for (auto& row : out.positions) {
+      for (auto& p : row) p /= leg;
+    }
+    report->thigh_m /= leg;
+    report->shank_m /= leg;
+    report->pelvis_width_m /= leg;
+    report->metric = false;
+    report->scale_source += ", then normalised to leg length 1";
+  }
+  out.normalised = !report->metric;
+  if (!report->metric && !options.normalise) {
+    report->warnings.push_back("no limb lengths, height or camera extrinsics: output is in normalised units (leg "
+                               "length 1); give --height or --thigh/--shank for metres");
+  }
+  report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  GAITLIFT_RETURN_IF_ERROR(out.Validate());
+  return out;
+}
+
+}  // namespace gaitlift::reconstruct

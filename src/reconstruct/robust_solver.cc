@@ -1,0 +1,523 @@
+#include "robust_solver.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "cost_functions/leg_model.h"
+
+namespace gaitlift::reconstruct {
+namespace {
+
+using model::Frame;
+using model::Vec3;
+
+// Anthropometry (Winter, Biomechanics and Motor Control of Human Movement,
+// 4th ed. 2009, Fig. 4.1, segment lengths as fractions of height H):
+// hip-knee 0.245 H, knee-ankle 0.246 H, ankle height 0.039 H, foot length
+// 0.152 H, hip width 0.191 H (of which the hip joint centres are ~0.09 H
+// either side of the midline, Bell et al. 1990).
+constexpr double kAnkleHeightPerLeg = 0.039 / 0.491;
+constexpr double kHalfPelvisPerLeg = 0.09 / 0.491 * 0.55;  // hip joint centres, ~0.1 of the leg
+constexpr double kToePerLeg = 0.16;
+constexpr double kHeelPerLeg = 0.08;
+
+bool Has(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
+
+// Linear interpolation in time over missing (NaN) entries; ends hold.
+void FillGaps(std::vector<double>* v, double fallback) {
+  const int n = static_cast<int>(v->size());
+  int last = -1;
+  for (int i = 0; i < n; ++i) {
+    if (std::isnan((*v)[i])) continue;
+    if (last < 0) {
+      for (int k = 0; k < i; ++k) (*v)[k] = (*v)[i];
+    } else {
+      for (int k = last + 1; k < i; ++k) {
+        const double w = static_cast<double>(k - last) / (i - last);
+        (*v)[k] = (1 - w) * (*v)[last] + w * (*v)[i];
+      }
+    }
+    last = i;
+  }
+  if (last < 0) {
+    std::fill(v->begin(), v->end(), fallback);
+  } else {
+    for (int k = last + 1; k < n; ++k) (*v)[k] = (*v)[last];
+  }
+}
+
+double Median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  if (v.empty()) return kNaN;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+struct Windows {
+  int step = 15;  // Frames between window centres.
+  int count = 1;
+  int Index(int f) const { return std::min(f / step, count - 1); }
+  double Weight(int f) const {
+    const int k = Index(f);
+    return k + 1 < count ? static_cast<double>(f - k * step) / step : 0.0;
+  }
+  int Next(int f) const { return std::min(Index(f) + 1, count - 1); }
+  int Nearest(int f) const { return Weight(f) < 0.5 ? Index(f) : Next(f); }
+};
+
+struct State {
+  std::vector<std::array<double, 4>> mid;
+  std::vector<std::array<double, 2>> leg[2];
+  std::vector<double> foot[2][2];  // [side][toe, heel]
+  std::vector<std::array<double, 5>> win;
+  std::array<double, model::kNumGlobals> glob{};
+};
+
+class RobustSolver {
+ public:
+  RobustSolver(const SolverInput& in, const LegReconstructorOptions& o) : in_(in), o_(o) {
+    n_ = static_cast<int>(in.tracks->num_frames());
+    const camera::CameraModel& c = in.camera;
+    cam_.R = c.cam_from_world_rotation;
+    cam_.t = c.cam_from_world_translation_m;
+    cam_.fx = c.fx_px;
+    cam_.fy = c.fy_px;
+    cam_.cx = c.cx_px;
+    cam_.cy = c.cy_px;
+    centre_ = c.CentreInWorld();
+    const int wf = std::max(4, static_cast<int>(std::lround(o.window_s * in.fps)));
+    win_.step = std::max(2, wf / 2);
+    win_.count = std::max(1, (n_ - 1 + win_.step - 1) / win_.step + 1);
+    known_lengths_ = in.thigh_m > 0 && in.shank_m > 0;
+    floor_scale_ = !known_lengths_ && in.world_from_extrinsics && !o.normalise;
+    leg_ = known_lengths_ ? in.thigh_m + in.shank_m : 1.0;
+  }
+
+  StatusOr<JointTrajectories3d> Run(ReconstructionReport* report);
+
+ private:
+  Eigen::Vector3d Ray(int f, Joint j) const {  // World direction through the observed pixel.
+    const Eigen::Vector2d& p = in_.pixels[f][JointIndex(j)];
+    const Eigen::Vector3d d((p.x() - cam_.cx) / cam_.fx, (p.y() - cam_.cy) / cam_.fy, 1.0);
+    return (cam_.R.transpose() * d).normalized();
+  }
+  bool Obs(int f, Joint j) const { return Has(in_.pixels[f][JointIndex(j)]); }
+
+  void Initialise();
+  void InitialiseAngles(State* s) const;
+  double MeanKneeFlexion(const State& s) const;
+  void BuildAndSolve(State* s, ReconstructionReport* report);
+  JointTrajectories3d Output(const State& s, ReconstructionReport* report) const;
+
+  const SolverInput& in_;
+  const LegReconstructorOptions& o_;
+  int n_ = 0;
+  model::Pinhole cam_;
+  Eigen::Vector3d centre_;
+  Windows win_;
+  bool known_lengths_ = false, floor_scale_ = false;
+  double leg_ = 1.0;  // thigh + shank in model units (initial when free)
+  State state_;
+};
+
+void RobustSolver::Initialise() {
+  State& s = state_;
+  s.glob[model::kScale] = leg_;
+  s.glob[model::kThighRatio] = known_lengths_ ? in_.thigh_m / leg_ : 0.5;
+  s.glob[model::kHalfWidth] = kHalfPelvisPerLeg * leg_;
+  s.glob[model::kToeLength] = kToePerLeg * leg_;
+  s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
+  s.glob[model::kAnkleHeight] = kAnkleHeightPerLeg * leg_;
+  if (floor_scale_) {
+    // Start from an average adult (1.75 m): the floor decides the rest.
+    s.glob[model::kScale] = leg_ = 0.491 * 1.75;
+    s.glob[model::kHalfWidth] = kHalfPelvisPerLeg * leg_;
+    s.glob[model::kToeLength] = kToePerLeg * leg_;
+    s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
+    s.glob[model::kAnkleHeight] = kAnkleHeightPerLeg * leg_;
+  }
+
+  // 1. Range to the subject from the apparent leg length (largest over about one gait cycle).
+  std::vector<double> apparent(n_, kNaN);
+  for (int f = 0; f < n_; ++f) {
+    double best = kNaN;
+    for (int side = 0; side < 2; ++side) {
+      if (!in_.legs[side]) continue;
+      const LegJoints lj = LegOf(static_cast<Side>(side));
+      if (!Obs(f, lj.hip) || !Obs(f, lj.ankle)) continue;
+      double a = std::acos(std::clamp(Ray(f, lj.hip).dot(Ray(f, lj.ankle)), -1.0, 1.0));
+      if (Obs(f, lj.knee)) {
+        a = std::acos(std::clamp(Ray(f, lj.hip).dot(Ray(f, lj.knee)), -1.0, 1.0)) +
+            std::acos(std::clamp(Ray(f, lj.knee).dot(Ray(f, lj.ankle)), -1.0, 1.0));
+      }
+      best = std::isnan(best) ? a : std::max(best, a);
+    }
+    apparent[f] = best;
+  }
+  const int half = std::max(2, static_cast<int>(0.6 * in_.fps));
+  std::vector<double> range(n_, kNaN);
+  for (int f = 0; f < n_; ++f) {
+    double m = kNaN;
+    for (int k = std::max(0, f - half); k <= std::min(n_ - 1, f + half); ++k) {
+      if (!std::isnan(apparent[k])) m = std::isnan(m) ? apparent[k] : std::max(m, apparent[k]);
+    }
+    if (m > 1e-6) range[f] = 0.98 * leg_ / m;
+  }
+  FillGaps(&range, 5.0);
+
+  // 2. Mid-hip on its ray at that range.
+  std::vector<double> mx(n_, kNaN), my(n_, kNaN), mz(n_, kNaN);
+  for (int f = 0; f < n_; ++f) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    for (Joint j : {Joint::kLHip, Joint::kRHip}) {
+      if (Obs(f, j)) d += Ray(f, j);
+    }
+    if (d.norm() < 1e-9) continue;
+    const Eigen::Vector3d m = centre_ + range[f] * d.normalized();
+    mx[f] = m.x();
+    my[f] = m.y();
+    mz[f] = m.z();
+  }
+  FillGaps(&mx, centre_.x());
+  FillGaps(&my, centre_.y());
+  FillGaps(&mz, centre_.z() + 5.0);
+  s.mid.resize(n_);
+  for (int f = 0; f < n_; ++f) s.mid[f] = {mx[f], my[f], mz[f], 0.0};
+
+  // 3. Heading per window from the direction of travel; the overall
+  // direction where the subject barely moves.
+  auto heading_between = [&](int a, int b) -> double {
+    const double dx = mx[b] - mx[a], dz = mz[b] - mz[a];
+    if (std::hypot(dx, dz) < 0.15 * leg_) return kNaN;
+    return std::atan2(dx, dz);
+  };
+  double overall = heading_between(0, n_ - 1);
+  if (std::isnan(overall)) {
+    // Facing across the view: the plane faces the camera.
+    const Eigen::Vector3d view = cam_.R.row(2).transpose();
+    overall = std::atan2(view.z(), -view.x());  // fwd perpendicular to the view, horizontal
+  }
+  s.win.assign(win_.count, {0.0, 0.0, 0.0, 0.0, 0.0});
+  std::vector<double> psi(win_.count, kNaN);
+  for (int k = 0; k < win_.count; ++k) {
+    const int c = std::min(k * win_.step, n_ - 1);
+    psi[k] = heading_between(std::max(0, c - win_.step), std::min(n_ - 1, c + win_.step));
+  }
+  // Unwrap towards the overall heading, then fill.
+  double prev = overall;
+  for (int k = 0; k < win_.count; ++k) {
+    if (std::isnan(psi[k])) continue;
+    psi[k] += 2 * M_PI * std::round((prev - psi[k]) / (2 * M_PI));
+    prev = psi[k];
+  }
+  FillGaps(&psi, overall);
+  for (int k = 0; k < win_.count; ++k) s.win[k][model::kHeading] = psi[k];
+
+  InitialiseAngles(&s);
+  // 4. Knees bend backwards: if they bend forwards on average, the subject
+  // faces against the direction of travel (walking backwards).
+  if (MeanKneeFlexion(s) < 0) {
+    State flipped = s;
+    for (auto& w : flipped.win) w[model::kHeading] += M_PI;
+    InitialiseAngles(&flipped);
+    if (MeanKneeFlexion(flipped) > MeanKneeFlexion(s)) s = flipped;
+  }
+}
+
+void RobustSolver::InitialiseAngles(State* s) const {
+  for (int side = 0; side < 2; ++side) {
+    const LegJoints lj = LegOf(static_cast<Side>(side));
+    std::vector<double> alpha(n_, kNaN), shank(n_, kNaN), foot[2] = {std::vector<double>(n_, kNaN),
+                                                                      std::vector<double>(n_, kNaN)};
+    for (int f = 0; f < n_; ++f) {
+      const double w = win_.Weight(f);
+      const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(), s->win[win_.Next(f)].data(), w, side);
+      const Eigen::Vector3d hip = model::Hip(s->mid[f].data(), fr, s->glob.data(), side);
+      auto on_plane = [&](Joint j, Eigen::Vector3d* p) {
+        if (!Obs(f, j)) return false;
+        const Eigen::Vector3d d = Ray(f, j);
+        const double den = d.dot(fr.left);
+        if (std::abs(den) < 0.05) return false;  // Plane seen edge-on.
+        const double t = (hip - centre_).dot(fr.left) / den;
+        if (t <= 0) return false;
+        *p = centre_ + t * d;
+        return true;
+      };
+      auto angle = [&](const Eigen::Vector3d& v) { return std::atan2(v.dot(fr.fwd), v.dot(fr.down)); };
+      Eigen::Vector3d knee, ankle, p;
+      const double l1 = s->glob[model::kScale] * s->glob[model::kThighRatio];
+      const double l2 = s->glob[model::kScale] * (1 - s->glob[model::kThighRatio]);
+      bool have_knee = on_plane(lj.knee, &knee);
+      if (have_knee) alpha[f] = angle(knee - hip);
+      const Eigen::Vector3d knee_model =
+          hip + l1 * (std::isnan(alpha[f]) ? fr.down : model::Along(fr, alpha[f]));
+      if (on_plane(lj.ankle, &ankle)) {
+        shank[f] = angle(ankle - knee_model);
+        if (!have_knee) {
+          // Knee unseen: a straight leg towards the ankle.
+          alpha[f] = angle(ankle - hip);
+          shank[f] = alpha[f];
+        }
+      }
+      const Eigen::Vector3d ankle_model = knee_model + l2 * model::Along(fr, std::isnan(shank[f]) ? 0.0 : shank[f]);
+      const Joint points[2] = {lj.toe, lj.heel};
+      for (int q = 0; q < 2; ++q) {
+        if (on_plane(points[q], &p)) foot[q][f] = angle(p - ankle_model);
+      }
+    }
+    FillGaps(&alpha, 0.0);
+    FillGaps(&shank, 0.0);
+    s->leg[side].resize(n_);
+    for (int f = 0; f < n_; ++f) {
+      // Keep the flexion in (-pi, pi].
+      double beta = alpha[f] - shank[f];
+      beta = std::remainder(beta, 2 * M_PI);
+      s->leg[side][f] = {alpha[f], beta};
+    }
+    FillGaps(&foot[0], 1.2);
+    FillGaps(&foot[1], -0.6);
+    s->foot[side][0] = foot[0];
+    s->foot[side][1] = foot[1];
+  }
+}
+
+double RobustSolver::MeanKneeFlexion(const State& s) const {
+  double sum = 0;
+  int count = 0;
+  for (int side = 0; side < 2; ++side) {
+    if (!in_.legs[side]) continue;
+    for (int f = 0; f < n_; ++f) {
+      sum += std::sin(s.leg[side][f][1]);
+      ++count;
+    }
+  }
+  return count ? sum / count : 0.0;
+}
+
+void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report) {
+  ceres::Problem::Options po;
+  ceres::Problem problem(po);
+  const double inv_px = 1.0 / o_.noise_px;
+  ceres::LossFunction* loss = new ceres::CauchyLoss(o_.robust_loss_px / o_.noise_px);
+  double* glob = s->glob.data();
+  size_t observations = 0;
+
+  for (int f = 0; f < n_; ++f) {
+    const int ka = win_.Index(f), kb = win_.Next(f);
+    double* wa = s->win[ka].data();
+    double* wb = s->win[kb].data();
+    const double w = win_.Weight(f);
+    for (int side = 0; side < 2; ++side) {
+      if (!in_.legs[side]) continue;
+      const LegJoints lj = LegOf(static_cast<Side>(side));
+      auto obs = [&](Joint j) {
+        const Eigen::Vector2d& p = in_.pixels[f][JointIndex(j)];
+        return model::Observation{&cam_, p.x(), p.y(), inv_px, w, side};
+      };
+      double* mid = s->mid[f].data();
+      double* leg = s->leg[side][f].data();
+      if (Obs(f, lj.hip)) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::HipCost, 2, 4, 5, 5, 6>(
+                                     new model::HipCost{obs(lj.hip)}),
+                                 loss, mid, wa, wb, glob);
+        ++observations;
+      }
+      if (Obs(f, lj.knee)) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::KneeCost, 2, 4, 2, 5, 5, 6>(
+                                     new model::KneeCost{obs(lj.knee)}),
+                                 loss, mid, leg, wa, wb, glob);
+        ++observations;
+      }
+      if (Obs(f, lj.ankle)) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleCost, 2, 4, 2, 5, 5, 6>(
+                                     new model::AnkleCost{obs(lj.ankle)}),
+                                 loss, mid, leg, wa, wb, glob);
+        ++observations;
+      }
+      const Joint points[2] = {lj.toe, lj.heel};
+      const bool use[2] = {in_.toe, in_.heel};
+      for (int q = 0; q < 2; ++q) {
+        if (!use[q] || !Obs(f, points[q])) continue;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootCost, 2, 4, 2, 1, 5, 5, 6>(
+                                     new model::FootCost{obs(points[q]), q}),
+                                 loss, mid, leg, &s->foot[side][q][f], wa, wb, glob);
+        ++observations;
+      }
+    }
+  }
+  report->observations = observations;
+
+  // Smoothness priors (second differences), scaled to the frame rate.
+  const double dt = 1.0 / in_.fps;
+  const double inv_mid = 1.0 / (8.0 * dt * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
+  const double inv_ang = 1.0 / (60.0 * dt * dt);
+  for (int f = 1; f + 1 < n_; ++f) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<4>, 4, 4, 4, 4>(
+                                 new model::SecondDifference<4>{{inv_mid, inv_mid, inv_mid, inv_ang}}),
+                             nullptr, s->mid[f - 1].data(), s->mid[f].data(), s->mid[f + 1].data());
+    for (int side = 0; side < 2; ++side) {
+      if (!in_.legs[side]) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<2>, 2, 2, 2, 2>(
+                                   new model::SecondDifference<2>{{inv_ang, inv_ang}}),
+                               nullptr, s->leg[side][f - 1].data(), s->leg[side][f].data(),
+                               s->leg[side][f + 1].data());
+      const bool use[2] = {in_.toe, in_.heel};
+      for (int q = 0; q < 2; ++q) {
+        if (!use[q]) continue;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<1>, 1, 1, 1, 1>(
+                                     new model::SecondDifference<1>{{inv_ang}}),
+                                 nullptr, &s->foot[side][q][f - 1], &s->foot[side][q][f], &s->foot[side][q][f + 1]);
+      }
+    }
+  }
+  const double inv_tilt = 1.0 / (o_.max_tilt_deg * M_PI / 180.0);
+  const double inv_heading = 1.0 / (45.0 * M_PI / 180.0);
+  const double inv_yaw = 1.0 / (10.0 * M_PI / 180.0);
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::TiltPrior, 4, 5>(
+                               new model::TiltPrior{inv_tilt, inv_yaw}),
+                           nullptr, s->win[0].data());
+  for (int k = 1; k < win_.count; ++k) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 5, 5, 5>(
+                                 new model::WindowPrior{inv_heading, inv_tilt, inv_yaw}),
+                             nullptr, s->win[k - 1].data(), s->win[k].data());
+  }
+  for (int f = 0; f < n_; ++f) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ZeroPrior, 1, 4>(
+                                 new model::ZeroPrior{model::kPelvisYaw, inv_yaw}),
+                             nullptr, s->mid[f].data());
+  }
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::PelvisPrior, 1, 6>(
+                               new model::PelvisPrior{kHalfPelvisPerLeg, 1.0 / 0.03}),
+                           nullptr, glob);
+  const bool floor = in_.world_from_extrinsics && in_.legs[0] && in_.legs[1];
+  if (floor) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleHeightPrior, 1, 6>(
+                                 new model::AnkleHeightPrior{kAnkleHeightPerLeg, 1.0 / 0.03}),
+                             nullptr, glob);
+    ceres::LossFunction* floor_loss = new ceres::HuberLoss(2.0);
+    for (int f = 0; f < n_; ++f) {
+      const int ka = win_.Index(f), kb = win_.Next(f);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FloorCost, 1, 4, 2, 2, 5, 5, 6>(
+                                   new model::FloorCost{win_.Weight(f), 1.0 / 0.02}),
+                               floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(),
+                               s->win[ka].data(), s->win[kb].data(), glob);
+    }
+  }
+  // Globals: what is known stays fixed.
+  std::vector<int> fixed;
+  if (known_lengths_) fixed = {model::kScale, model::kThighRatio};
+  else if (!floor_scale_) fixed = {model::kScale};
+  if (!in_.toe) fixed.push_back(model::kToeLength);
+  if (!in_.heel) fixed.push_back(model::kHeelLength);
+  if (!floor) fixed.push_back(model::kAnkleHeight);
+  if (!fixed.empty()) problem.SetManifold(glob, new ceres::SubsetManifold(model::kNumGlobals, fixed));
+  for (int side = 0; side < 2; ++side) {
+    if (in_.legs[side]) continue;
+    for (int f = 0; f < n_; ++f) {
+      if (problem.HasParameterBlock(s->leg[side][f].data())) problem.SetParameterBlockConstant(s->leg[side][f].data());
+    }
+  }
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = o_.max_iterations;
+  so.num_threads = o_.num_threads;
+  so.function_tolerance = 1e-8;
+  so.parameter_tolerance = 1e-9;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  report->termination = summary.termination_type == ceres::CONVERGENCE ? ReconstructionReport::Termination::kConverged
+                        : summary.IsSolutionUsable() ? ReconstructionReport::Termination::kNoConvergence
+                                                     : ReconstructionReport::Termination::kFailure;
+  report->message = summary.BriefReport();
+}
+
+JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* report) const {
+  JointTrajectories3d out;
+  out.Resize(n_);
+  out.quality.resize(n_);
+  const Tracks2d& tr = *in_.tracks;
+  for (int side = 0; side < 2; ++side) {
+    if (!in_.legs[side]) continue;
+    const LegJoints lj = LegOf(static_cast<Side>(side));
+    for (Joint j : {lj.hip, lj.knee, lj.ankle}) out.has_joint[JointIndex(j)] = true;
+    if (in_.toe) out.has_joint[JointIndex(lj.toe)] = true;
+    if (in_.heel) out.has_joint[JointIndex(lj.heel)] = true;
+  }
+  out.has_joint[JointIndex(Joint::kMidHip)] = true;
+  double sum2 = 0;
+  size_t count = 0;
+  const double outlier_px = std::max(5.0 * o_.noise_px, o_.robust_loss_px);
+  for (int f = 0; f < n_; ++f) {
+    out.frames[f] = tr.frames[f];
+    out.times_s[f] = tr.times_s[f];
+    const double w = win_.Weight(f);
+    const double* wa = s.win[win_.Index(f)].data();
+    const double* wb = s.win[win_.Next(f)].data();
+    out.at(f, Joint::kMidHip) = Eigen::Vector3d(s.mid[f][0], s.mid[f][1], s.mid[f][2]);
+    double fsum2 = 0;
+    int fcount = 0;
+    for (int side = 0; side < 2; ++side) {
+      if (!in_.legs[side]) continue;
+      const LegJoints lj = LegOf(static_cast<Side>(side));
+      const Frame<double> fr = model::LegFrame(s.mid[f].data(), wa, wb, w, side);
+      const Eigen::Vector3d hip = model::Hip(s.mid[f].data(), fr, s.glob.data(), side);
+      const Eigen::Vector3d knee = model::Knee(hip, fr, s.leg[side][f].data(), s.glob.data());
+      const Eigen::Vector3d ankle = model::Ankle(knee, fr, s.leg[side][f].data(), s.glob.data());
+      out.at(f, lj.hip) = hip;
+      out.at(f, lj.knee) = knee;
+      out.at(f, lj.ankle) = ankle;
+      if (in_.toe) out.at(f, lj.toe) = ankle + model::Along(fr, s.foot[side][0][f]) * s.glob[model::kToeLength];
+      if (in_.heel) out.at(f, lj.heel) = ankle + model::Along(fr, s.foot[side][1][f]) * s.glob[model::kHeelLength];
+    }
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (!out.has_joint[j] || j == JointIndex(Joint::kMidHip)) continue;
+      const Eigen::Vector2d& p = in_.pixels[f][j];
+      if (!Has(p)) {
+        out.quality[f].filled_mask |= 1u << j;
+        ++report->filled;
+        continue;
+      }
+      const Eigen::Vector3d c = cam_.R * out.positions[f][j] + cam_.t;
+      const Eigen::Vector2d q(cam_.fx * c.x() / c.z() + cam_.cx, cam_.fy * c.y() / c.z() + cam_.cy);
+      const double e2 = (q - p).squaredNorm();
+      if (std::sqrt(e2) > outlier_px) {
+        ++report->outliers;
+        continue;
+      }
+      fsum2 += e2;
+      ++fcount;
+    }
+    out.quality[f].reprojection_error_px = fcount ? std::sqrt(fsum2 / fcount) : kNaN;
+    out.quality[f].plane_id = win_.Nearest(f);
+    sum2 += fsum2;
+    count += static_cast<size_t>(fcount);
+  }
+  report->rms_reprojection_error_px = count ? std::sqrt(sum2 / static_cast<double>(count)) : kNaN;
+  report->thigh_m = s.glob[model::kScale] * s.glob[model::kThighRatio];
+  report->shank_m = s.glob[model::kScale] * (1 - s.glob[model::kThighRatio]);
+  report->pelvis_width_m = 2 * s.glob[model::kHalfWidth];
+  report->windows = static_cast<size_t>(win_.count);
+  return out;
+}
+
+StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
+  Initialise();
+  BuildAndSolve(&state_, report);
+  if (report->termination == ReconstructionReport::Termination::kFailure) {
+    return FailedPrecondition("the solver failed: " + report->message);
+  }
+  return Output(state_, report);
+}
+
+}  // namespace
+
+StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegReconstructorOptions& options,
+                                          ReconstructionReport* report) {
+  RobustSolver solver(in, options);
+  return solver.Run(report);
+}
+
+}  // namespace gaitlift::reconstruct

@@ -1,0 +1,29 @@
+// The default solver (see leg_reconstructor.h); private to the module.
+#pragma once
+
+#include "gaitlift/reconstruct/leg_reconstructor.h"
+
+namespace gaitlift::reconstruct {
+
+// Everything a solver needs, prepared once from the tracks and the camera.
+struct SolverInput {
+  const Tracks2d* tracks = nullptr;
+  camera::CameraModel camera;       // With a pose: the given one, or level at the origin.
+  bool world_from_extrinsics = false;
+  std::array<bool, 2> legs{};       // Leg present (hip, knee, ankle columns).
+  bool toe = false, heel = false;   // Both legs' toe / heel columns present.
+  // Undistorted ideal pixels, NaN when not observed: [frame][joint].
+  std::vector<std::array<Eigen::Vector2d, kNumJoints>> pixels;
+  double fps = 30.0;
+  double thigh_m = 0.0, shank_m = 0.0;  // Known lengths, or 0.
+};
+
+StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraModel& camera,
+                                   const LegReconstructorOptions& options);
+
+// Solves; positions in the solver's world (metres when lengths are known or
+// the floor gives the scale, else leg length 1).
+StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegReconstructorOptions& options,
+                                          ReconstructionReport* report);
+
+}  // namespace gaitlift::reconstruct
