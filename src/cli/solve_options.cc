@@ -29,6 +29,27 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--threads", a->options.num_threads, "Solver threads (results identical)")->capture_default_str();
   sub->add_option("--seed", a->options.seed, "Seed of the GA")->capture_default_str();
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
+  const std::string adv = "Solver priors (advanced)";
+  sub->add_option("--prior-tilt-deg", a->options.max_tilt_deg, "Leg plane tilt from vertical, 1 sigma")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg, "Leg plane turn from the heading, 1 sigma")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-pelvis-yaw-deg", a->options.pelvis_yaw_deg, "Pelvis turn from the heading, 1 sigma")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-travel-deg", a->options.travel_heading_deg, "Heading from the hips' travel, 1 sigma (0 off)")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-pelvis-roll-deg", a->options.pelvis_roll_deg, "Pelvis obliquity, 1 sigma")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-hip-accel", a->options.hip_accel_m_s2, "Mid-hip acceleration, m/s^2, 1 sigma")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-joint-accel", a->options.joint_accel_rad_s2, "Joint angular acceleration, rad/s^2, 1 sigma")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-floor-m", a->options.floor_sigma_m, "Stance ankle height spread, m, 1 sigma")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-floor-change-m", a->options.floor_change_m, "Stance height drift per window, m, 1 sigma")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--robust-loss-px", a->options.robust_loss_px, "Cauchy loss scale, pixels")
+      ->capture_default_str()->group(adv);
 }
 
 StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ostream& err,

@@ -167,6 +167,30 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
     report->metric = false;
     report->scale_source += ", then normalised to leg length 1";
   }
+  // Frames before the subject is first seen or after it is last seen cannot
+  // be recovered (only extrapolated): they are left out.
+  size_t first = out.num_frames(), last = 0;
+  for (size_t f = 0; f < in.pixels.size(); ++f) {
+    for (const Eigen::Vector2d& p : in.pixels[f]) {
+      if (!std::isnan(p.x())) {
+        first = std::min(first, f);
+        last = std::max(last, f);
+      }
+    }
+  }
+  if (first > 0 || last + 1 < out.num_frames()) {
+    report->warnings.push_back("frames " + std::to_string(out.frames.front()) + ".." +
+                               std::to_string(out.frames.back()) + ": the subject is seen only in frames " +
+                               std::to_string(out.frames[first]) + ".." + std::to_string(out.frames[last]) +
+                               "; the frames outside are left out");
+    auto trim = [&](auto& v) { v = std::vector(v.begin() + static_cast<long>(first), v.begin() + static_cast<long>(last) + 1); };
+    trim(out.frames);
+    trim(out.times_s);
+    trim(out.positions);
+    trim(out.quality);
+    report->filled = 0;
+    for (const FrameQuality& q : out.quality) report->filled += static_cast<size_t>(__builtin_popcount(q.filled_mask));
+  }
   out.normalised = !report->metric;
   if (!report->metric && !options.normalise) {
     report->warnings.push_back("no limb lengths, height or camera extrinsics: output is in normalised units (leg "

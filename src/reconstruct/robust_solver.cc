@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "cost_functions/leg_model.h"
 
@@ -11,6 +13,7 @@ namespace {
 
 using model::Frame;
 using model::Vec3;
+constexpr int kM = model::kNumMid, kW = model::kNumWindow, kG = model::kNumGlobals;
 
 // Anthropometry (Winter, Biomechanics and Motor Control of Human Movement,
 // 4th ed. 2009, Fig. 4.1, segment lengths as fractions of height H):
@@ -67,11 +70,11 @@ struct Windows {
 };
 
 struct State {
-  std::vector<std::array<double, 4>> mid;
+  std::vector<std::array<double, kM>> mid;
   std::vector<std::array<double, 2>> leg[2];
   std::vector<double> foot[2][2];  // [side][toe, heel]
-  std::vector<std::array<double, 5>> win;
-  std::array<double, model::kNumGlobals> glob{};
+  std::vector<std::array<double, kW>> win;
+  std::array<double, model::kNumGlobals> glob{};  // Toe-out starts at 0.
 };
 
 class RobustSolver {
@@ -105,9 +108,13 @@ class RobustSolver {
   bool Obs(int f, Joint j) const { return Has(in_.pixels[f][JointIndex(j)]); }
 
   void Initialise();
-  void InitialiseAngles(State* s) const;
+  // Leg and foot angles from the rays' crossings with the leg planes; with
+  // feet_only the leg angles stay and only the feet are set.
+  void InitialiseAngles(State* s, bool feet_only = false) const;
   double MeanKneeFlexion(const State& s) const;
-  void BuildAndSolve(State* s, ReconstructionReport* report);
+  // Stage 0: the gross pose with the feet left out and stiff priors; stage 1: everything.
+  void BuildAndSolve(State* s, ReconstructionReport* report, int stage);
+  void InitialiseFeet(State* s) const;
   JointTrajectories3d Output(const State& s, ReconstructionReport* report) const;
 
   const SolverInput& in_;
@@ -183,7 +190,7 @@ void RobustSolver::Initialise() {
   FillGaps(&my, centre_.y());
   FillGaps(&mz, centre_.z() + 5.0);
   s.mid.resize(n_);
-  for (int f = 0; f < n_; ++f) s.mid[f] = {mx[f], my[f], mz[f], 0.0};
+  for (int f = 0; f < n_; ++f) s.mid[f] = {mx[f], my[f], mz[f], 0.0, 0.0};
 
   // 3. Heading per window from the direction of travel; the overall
   // direction where the subject barely moves.
@@ -198,7 +205,7 @@ void RobustSolver::Initialise() {
     const Eigen::Vector3d view = cam_.R.row(2).transpose();
     overall = std::atan2(view.z(), -view.x());  // fwd perpendicular to the view, horizontal
   }
-  s.win.assign(win_.count, {0.0, 0.0, 0.0, 0.0, 0.0});
+  s.win.assign(win_.count, {0.0, 0.0, 0.0, 0.0, 0.0, 0.0});
   std::vector<double> psi(win_.count, kNaN);
   for (int k = 0; k < win_.count; ++k) {
     const int c = std::min(k * win_.step, n_ - 1);
@@ -225,7 +232,7 @@ void RobustSolver::Initialise() {
   }
 }
 
-void RobustSolver::InitialiseAngles(State* s) const {
+void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
   for (int side = 0; side < 2; ++side) {
     const LegJoints lj = LegOf(static_cast<Side>(side));
     std::vector<double> alpha(n_, kNaN), shank(n_, kNaN), foot[2] = {std::vector<double>(n_, kNaN),
@@ -248,11 +255,15 @@ void RobustSolver::InitialiseAngles(State* s) const {
       Eigen::Vector3d knee, ankle, p;
       const double l1 = s->glob[model::kScale] * s->glob[model::kThighRatio];
       const double l2 = s->glob[model::kScale] * (1 - s->glob[model::kThighRatio]);
-      bool have_knee = on_plane(lj.knee, &knee);
+      if (feet_only) {
+        alpha[f] = s->leg[side][f][0];
+        shank[f] = s->leg[side][f][0] - s->leg[side][f][1];
+      }
+      bool have_knee = !feet_only && on_plane(lj.knee, &knee);
       if (have_knee) alpha[f] = angle(knee - hip);
       const Eigen::Vector3d knee_model =
           hip + l1 * (std::isnan(alpha[f]) ? fr.down : model::Along(fr, alpha[f]));
-      if (on_plane(lj.ankle, &ankle)) {
+      if (!feet_only && on_plane(lj.ankle, &ankle)) {
         shank[f] = angle(ankle - knee_model);
         if (!have_knee) {
           // Knee unseen: a straight leg towards the ankle.
@@ -269,7 +280,7 @@ void RobustSolver::InitialiseAngles(State* s) const {
     FillGaps(&alpha, 0.0);
     FillGaps(&shank, 0.0);
     s->leg[side].resize(n_);
-    for (int f = 0; f < n_; ++f) {
+    for (int f = 0; f < n_ && !feet_only; ++f) {
       // Keep the flexion in (-pi, pi].
       double beta = alpha[f] - shank[f];
       beta = std::remainder(beta, 2 * M_PI);
@@ -281,6 +292,8 @@ void RobustSolver::InitialiseAngles(State* s) const {
     s->foot[side][1] = foot[1];
   }
 }
+
+void RobustSolver::InitialiseFeet(State* s) const { InitialiseAngles(s, true); }
 
 double RobustSolver::MeanKneeFlexion(const State& s) const {
   double sum = 0;
@@ -295,7 +308,9 @@ double RobustSolver::MeanKneeFlexion(const State& s) const {
   return count ? sum / count : 0.0;
 }
 
-void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report) {
+void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int stage) {
+  const bool feet = stage > 0;
+  const double stiff = stage > 0 ? 1.0 : 0.3;
   ceres::Problem::Options po;
   ceres::Problem problem(po);
   const double inv_px = 1.0 / o_.noise_px;
@@ -318,28 +333,28 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report) {
       double* mid = s->mid[f].data();
       double* leg = s->leg[side][f].data();
       if (Obs(f, lj.hip)) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::HipCost, 2, 4, 5, 5, 6>(
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::HipCost, 2, kM, kW, kW, kG>(
                                      new model::HipCost{obs(lj.hip)}),
                                  loss, mid, wa, wb, glob);
         ++observations;
       }
       if (Obs(f, lj.knee)) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::KneeCost, 2, 4, 2, 5, 5, 6>(
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::KneeCost, 2, kM, 2, kW, kW, kG>(
                                      new model::KneeCost{obs(lj.knee)}),
                                  loss, mid, leg, wa, wb, glob);
         ++observations;
       }
       if (Obs(f, lj.ankle)) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleCost, 2, 4, 2, 5, 5, 6>(
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleCost, 2, kM, 2, kW, kW, kG>(
                                      new model::AnkleCost{obs(lj.ankle)}),
                                  loss, mid, leg, wa, wb, glob);
         ++observations;
       }
       const Joint points[2] = {lj.toe, lj.heel};
-      const bool use[2] = {in_.toe, in_.heel};
+      const bool use[2] = {feet && in_.toe, feet && in_.heel};
       for (int q = 0; q < 2; ++q) {
         if (!use[q] || !Obs(f, points[q])) continue;
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootCost, 2, 4, 2, 1, 5, 5, 6>(
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootCost, 2, kM, 2, 1, kW, kW, kG>(
                                      new model::FootCost{obs(points[q]), q}),
                                  loss, mid, leg, &s->foot[side][q][f], wa, wb, glob);
         ++observations;
@@ -350,11 +365,11 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report) {
 
   // Smoothness priors (second differences), scaled to the frame rate.
   const double dt = 1.0 / in_.fps;
-  const double inv_mid = 1.0 / (8.0 * dt * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
-  const double inv_ang = 1.0 / (60.0 * dt * dt);
+  const double inv_mid = 1.0 / (o_.hip_accel_m_s2 * dt * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
+  const double inv_ang = 1.0 / (o_.joint_accel_rad_s2 * dt * dt);
   for (int f = 1; f + 1 < n_; ++f) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<4>, 4, 4, 4, 4>(
-                                 new model::SecondDifference<4>{{inv_mid, inv_mid, inv_mid, inv_ang}}),
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<kM>, kM, kM, kM, kM>(
+                                 new model::SecondDifference<kM>{{inv_mid, inv_mid, inv_mid, inv_ang, inv_ang}}),
                              nullptr, s->mid[f - 1].data(), s->mid[f].data(), s->mid[f + 1].data());
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
@@ -362,7 +377,7 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report) {
                                    new model::SecondDifference<2>{{inv_ang, inv_ang}}),
                                nullptr, s->leg[side][f - 1].data(), s->leg[side][f].data(),
                                s->leg[side][f + 1].data());
-      const bool use[2] = {in_.toe, in_.heel};
+      const bool use[2] = {feet && in_.toe, feet && in_.heel};
       for (int q = 0; q < 2; ++q) {
         if (!use[q]) continue;
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<1>, 1, 1, 1, 1>(
@@ -371,35 +386,57 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report) {
       }
     }
   }
-  const double inv_tilt = 1.0 / (o_.max_tilt_deg * M_PI / 180.0);
+  const double inv_tilt = 1.0 / (stiff * o_.max_tilt_deg * M_PI / 180.0);
   const double inv_heading = 1.0 / (45.0 * M_PI / 180.0);
-  const double inv_yaw = 1.0 / (10.0 * M_PI / 180.0);
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::TiltPrior, 4, 5>(
+  const double inv_yaw = 1.0 / (stiff * o_.leg_yaw_deg * M_PI / 180.0);
+  const double inv_pelvis = 1.0 / (stiff * o_.pelvis_yaw_deg * M_PI / 180.0);
+  const double inv_roll = 1.0 / (stiff * o_.pelvis_roll_deg * M_PI / 180.0);
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::TiltPrior, 5, kW>(
                                new model::TiltPrior{inv_tilt, inv_yaw}),
                            nullptr, s->win[0].data());
   for (int k = 1; k < win_.count; ++k) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 5, 5, 5>(
-                                 new model::WindowPrior{inv_heading, inv_tilt, inv_yaw}),
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 6, kW, kW>(
+                                 new model::WindowPrior{inv_heading, inv_tilt, inv_yaw, 1.0 / o_.floor_change_m}),
                              nullptr, s->win[k - 1].data(), s->win[k].data());
   }
+  // Heading from the direction of travel, where the subject travels (init speed > 0.3 leg/s).
+  if (o_.travel_heading_deg > 0) {
+    const double inv_travel = 1.0 / (o_.travel_heading_deg * M_PI / 180.0);
+    for (int k = 0; k < win_.count; ++k) {
+      const int c = std::min(k * win_.step, n_ - 1);
+      const int a = std::max(0, c - win_.step), b = std::min(n_ - 1, c + win_.step);
+      if (b <= a) continue;
+      const double dist = std::hypot(s->mid[b][0] - s->mid[a][0], s->mid[b][2] - s->mid[a][2]);
+      if (dist < 0.3 * leg_ * (b - a) / in_.fps) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::HeadingFollowsTravel, 1, kM, kM, kW>(
+                                   new model::HeadingFollowsTravel{inv_travel}),
+                               nullptr, s->mid[a].data(), s->mid[b].data(), s->win[k].data());
+    }
+  }
   for (int f = 0; f < n_; ++f) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ZeroPrior, 1, 4>(
-                                 new model::ZeroPrior{model::kPelvisYaw, inv_yaw}),
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ZeroPrior, 1, kM>(
+                                 new model::ZeroPrior{model::kPelvisYaw, inv_pelvis}),
+                             nullptr, s->mid[f].data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ZeroPrior, 1, kM>(
+                                 new model::ZeroPrior{model::kPelvisRoll, inv_roll}),
                              nullptr, s->mid[f].data());
   }
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::PelvisPrior, 1, 6>(
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ToeOutPrior, 2, kG>(
+                               new model::ToeOutPrior{7.0 * M_PI / 180.0, 1.0 / (10.0 * M_PI / 180.0)}),
+                           nullptr, glob);
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::PelvisPrior, 1, kG>(
                                new model::PelvisPrior{kHalfPelvisPerLeg, 1.0 / 0.03}),
                            nullptr, glob);
   const bool floor = in_.world_from_extrinsics && in_.legs[0] && in_.legs[1];
   if (floor) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleHeightPrior, 1, 6>(
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleHeightPrior, 1, kG>(
                                  new model::AnkleHeightPrior{kAnkleHeightPerLeg, 1.0 / 0.03}),
                              nullptr, glob);
     ceres::LossFunction* floor_loss = new ceres::HuberLoss(2.0);
     for (int f = 0; f < n_; ++f) {
       const int ka = win_.Index(f), kb = win_.Next(f);
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FloorCost, 1, 4, 2, 2, 5, 5, 6>(
-                                   new model::FloorCost{win_.Weight(f), 1.0 / 0.02}),
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FloorCost, 1, kM, 2, 2, kW, kW, kG>(
+                                   new model::FloorCost{win_.Weight(f), 1.0 / o_.floor_sigma_m}),
                                floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(),
                                s->win[ka].data(), s->win[kb].data(), glob);
     }
@@ -408,8 +445,13 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report) {
   std::vector<int> fixed;
   if (known_lengths_) fixed = {model::kScale, model::kThighRatio};
   else if (!floor_scale_) fixed = {model::kScale};
-  if (!in_.toe) fixed.push_back(model::kToeLength);
-  if (!in_.heel) fixed.push_back(model::kHeelLength);
+  if (!feet || !in_.toe) fixed.push_back(model::kToeLength);
+  if (!feet || !in_.heel) fixed.push_back(model::kHeelLength);
+  if (!feet || (!in_.toe && !in_.heel)) {
+    fixed.push_back(model::kToeOutLeft);
+    fixed.push_back(model::kToeOutRight);
+  }
+  if (!feet) fixed.push_back(model::kHalfWidth);
   if (!floor) fixed.push_back(model::kAnkleHeight);
   if (!fixed.empty()) problem.SetManifold(glob, new ceres::SubsetManifold(model::kNumGlobals, fixed));
   for (int side = 0; side < 2; ++side) {
@@ -469,8 +511,14 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
       out.at(f, lj.hip) = hip;
       out.at(f, lj.knee) = knee;
       out.at(f, lj.ankle) = ankle;
-      if (in_.toe) out.at(f, lj.toe) = ankle + model::Along(fr, s.foot[side][0][f]) * s.glob[model::kToeLength];
-      if (in_.heel) out.at(f, lj.heel) = ankle + model::Along(fr, s.foot[side][1][f]) * s.glob[model::kHeelLength];
+      if (in_.toe) {
+        out.at(f, lj.toe) =
+            ankle + model::FootDirection(fr, s.foot[side][0][f], s.glob.data(), side) * s.glob[model::kToeLength];
+      }
+      if (in_.heel) {
+        out.at(f, lj.heel) =
+            ankle + model::FootDirection(fr, s.foot[side][1][f], s.glob.data(), side) * s.glob[model::kHeelLength];
+      }
     }
     for (int j = 0; j < kNumJoints; ++j) {
       if (!out.has_joint[j] || j == JointIndex(Joint::kMidHip)) continue;
@@ -505,7 +553,11 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
 
 StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
   Initialise();
-  BuildAndSolve(&state_, report);
+  if (in_.toe || in_.heel) {
+    BuildAndSolve(&state_, report, 0);
+    InitialiseFeet(&state_);
+  }
+  BuildAndSolve(&state_, report, 1);
   if (report->termination == ReconstructionReport::Termination::kFailure) {
     return FailedPrecondition("the solver failed: " + report->message);
   }

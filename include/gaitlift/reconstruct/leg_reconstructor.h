@@ -32,8 +32,16 @@ struct LegReconstructorOptions {
   bool normalise = false;            // Output leg length 1 instead of metres.
   double noise_px = 1.0;             // Expected pixel noise (sets the weight of the priors).
   double robust_loss_px = 3.0;       // Cauchy scale: residuals beyond this are down-weighted.
-  double window_s = 1.0;             // Length of a heading window; neighbours overlap by half.
+  double window_s = 0.5;             // Length of a heading window; neighbours overlap by half.
   double max_tilt_deg = 5.0;         // Prior on the leg plane's tilt from vertical (1 sigma).
+  double leg_yaw_deg = 5.0;         // Prior on a leg plane's turn from the pelvis heading (1 sigma).
+  double pelvis_yaw_deg = 10.0;      // Prior on the pelvis's turn from the heading (1 sigma).
+  double travel_heading_deg = 0.0;   // Prior: the heading follows the hips' travel (1 sigma; 0 = off).
+  double pelvis_roll_deg = 5.0;      // Prior on the pelvis's obliquity (1 sigma).
+  double hip_accel_m_s2 = 3.0;       // Smoothness of the mid-hip path (1 sigma of acceleration).
+  double joint_accel_rad_s2 = 60.0;  // Smoothness of the joint angles (1 sigma of angular acceleration).
+  double floor_sigma_m = 0.02;       // How closely the stance ankle keeps its height (extrinsics known).
+  double floor_change_m = 0.01;      // How much that height may drift from one window to the next.
   int max_iterations = 60;
   int num_threads = 1;               // Results are identical for any count.
   std::uint64_t seed = 1;            // For the GA.

@@ -27,11 +27,15 @@ enum GlobalIndex {
   kToeLength = 3,
   kHeelLength = 4,
   kAnkleHeight = 5,
-  kNumGlobals = 6
+  kToeOutLeft = 6,   // Foot progression angle: the foot turned outwards from the leg plane.
+  kToeOutRight = 7,
+  kNumGlobals = 8
 };
-enum WindowIndex { kHeading = 0, kTiltLeft = 1, kTiltRight = 2, kYawLeft = 3, kYawRight = 4, kNumWindow = 5 };
-// The mid-hip block: position (3) and the pelvis yaw about +Y relative to the heading.
-enum MidIndex { kPelvisYaw = 3, kNumMid = 4 };
+// kFloor: the stance ankle's height offset in the window (uneven or sloping floors).
+enum WindowIndex { kHeading = 0, kTiltLeft = 1, kTiltRight = 2, kYawLeft = 3, kYawRight = 4, kFloor = 5, kNumWindow = 6 };
+// The mid-hip block: position (3), the pelvis yaw about +Y relative to the
+// heading, and its roll (obliquity: positive lifts the left hip).
+enum MidIndex { kPelvisYaw = 3, kPelvisRoll = 4, kNumMid = 5 };
 
 template <typename T>
 using Vec3 = Eigen::Matrix<T, 3, 1>;
@@ -54,7 +58,8 @@ Frame<T> LegFrame(const T* mid, const T* win_a, const T* win_b, double w, int si
   f.fwd = Vec3<T>(sin(psi), T(0), cos(psi));
   f.left = Vec3<T>(cos(psi), T(0), -sin(psi));
   const T pelvis = heading + mid[kPelvisYaw];
-  f.pelvis_left = Vec3<T>(cos(pelvis), T(0), -sin(pelvis));
+  const T roll = mid[kPelvisRoll];
+  f.pelvis_left = Vec3<T>(cos(pelvis) * cos(roll), sin(roll), -sin(pelvis) * cos(roll));
   // Tilt moves the foot outwards for positive angles on either side.
   const T out = side == 0 ? T(1) : T(-1);
   f.down = Vec3<T>(T(0), -cos(tilt), T(0)) + f.left * (out * sin(tilt));
@@ -72,6 +77,17 @@ Vec3<T> Along(const Frame<T>& fr, const T& angle) {
   using std::cos;
   using std::sin;
   return fr.down * cos(angle) + fr.fwd * sin(angle);
+}
+
+// Direction from the ankle to a foot point at in-plane angle phi, with the
+// foot turned outwards by the side's toe-out angle.
+template <typename T>
+Vec3<T> FootDirection(const Frame<T>& fr, const T& phi, const T* glob, int side) {
+  using std::cos;
+  using std::sin;
+  const T out_angle = glob[kToeOutLeft + side];
+  const Vec3<T> outwards = fr.left * (side == 0 ? T(1) : T(-1));
+  return fr.down * cos(phi) + (fr.fwd * cos(out_angle) + outwards * sin(out_angle)) * sin(phi);
 }
 
 template <typename T>
@@ -145,7 +161,7 @@ struct FootCost {
   bool operator()(const T* mid, const T* leg, const T* foot, const T* wa, const T* wb, const T* glob, T* r) const {
     const Frame<T> fr = LegFrame(mid, wa, wb, o.w, o.side);
     const Vec3<T> ankle = Ankle(Knee(Hip(mid, fr, glob, o.side), fr, leg, glob), fr, leg, glob);
-    const Vec3<T> p = ankle + Along(fr, foot[0]) * glob[kToeLength + point];
+    const Vec3<T> p = ankle + FootDirection(fr, foot[0], glob, o.side) * glob[kToeLength + point];
     o.cam->Residual(p, o.u, o.v, o.inv_sigma, r);
     return true;
   }
@@ -173,9 +189,26 @@ struct ZeroPrior {
   }
 };
 
+// The pelvis heads where the hips travel: the sine of the angle between the
+// heading and the mid-hip's horizontal displacement over the window (zero
+// for walking forwards or backwards).
+struct HeadingFollowsTravel {
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* mid_a, const T* mid_b, const T* win, T* r) const {
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    const T dx = mid_b[0] - mid_a[0], dz = mid_b[2] - mid_a[2];
+    const T len = sqrt(dx * dx + dz * dz + T(1e-12));
+    r[0] = (sin(win[kHeading]) * dz - cos(win[kHeading]) * dx) / len * inv_sigma;
+    return true;
+  }
+};
+
 // Gaussian prior on the change of the heading between windows and on the tilts.
 struct WindowPrior {
-  double inv_sigma_heading, inv_sigma_tilt, inv_sigma_yaw;
+  double inv_sigma_heading, inv_sigma_tilt, inv_sigma_yaw, inv_sigma_floor_change;
   template <typename T>
   bool operator()(const T* a, const T* b, T* r) const {
     r[0] = (b[kHeading] - a[kHeading]) * inv_sigma_heading;
@@ -183,6 +216,7 @@ struct WindowPrior {
     r[2] = b[kTiltRight] * inv_sigma_tilt;
     r[3] = b[kYawLeft] * inv_sigma_yaw;
     r[4] = b[kYawRight] * inv_sigma_yaw;
+    r[5] = (b[kFloor] - a[kFloor]) * inv_sigma_floor_change;
     return true;
   }
 };
@@ -195,6 +229,7 @@ struct TiltPrior {
     r[1] = a[kTiltRight] * inv_sigma_tilt;
     r[2] = a[kYawLeft] * inv_sigma_yaw;
     r[3] = a[kYawRight] * inv_sigma_yaw;
+    r[4] = a[kFloor] * 1e3;  // The first window sets the floor; the global ankle height absorbs it.
     return true;
   }
 };
@@ -205,6 +240,17 @@ struct AnkleHeightPrior {
   template <typename T>
   bool operator()(const T* glob, T* r) const {
     r[0] = (glob[kAnkleHeight] / glob[kScale] - ratio) * inv_sigma_ratio;
+    return true;
+  }
+};
+
+// Prior on the toe-out angles.
+struct ToeOutPrior {
+  double mean_rad, inv_sigma;
+  template <typename T>
+  bool operator()(const T* glob, T* r) const {
+    r[0] = (glob[kToeOutLeft] - mean_rad) * inv_sigma;
+    r[1] = (glob[kToeOutRight] - mean_rad) * inv_sigma;
     return true;
   }
 };
@@ -234,7 +280,8 @@ struct FloorCost {
       y[s] = Ankle(Knee(Hip(mid, fr, glob, s), fr, legs[s], glob), fr, legs[s], glob)[1];
     }
     const T low = y[0] < y[1] ? y[0] : y[1];
-    r[0] = (low - glob[kAnkleHeight]) * inv_sigma;
+    const T floor = (1.0 - w) * wa[kFloor] + w * wb[kFloor];
+    r[0] = (low - glob[kAnkleHeight] - floor) * inv_sigma;
     return true;
   }
 };

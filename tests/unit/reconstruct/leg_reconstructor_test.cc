@@ -1,0 +1,158 @@
+// The robust solver on real walking (SFU mocap through synth): accuracy
+// against the truth, scale from the floor, normalised output, filled flags.
+#include "gaitlift/reconstruct/leg_reconstructor.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "gaitlift/reconstruct/metrics.h"
+#include "gaitlift/synth/mocap_joints.h"
+#include "gaitlift/synth/synth.h"
+#include "test_config.h"
+
+namespace gaitlift::reconstruct {
+namespace {
+
+struct Scene {
+  JointTrajectories3d truth;
+  camera::CameraModel camera;
+  Tracks2d tracks;
+  double thigh = 0, shank = 0;
+};
+
+double MeanLength(const JointTrajectories3d& t, Joint a, Joint b) {
+  double s = 0;
+  for (size_t f = 0; f < t.num_frames(); ++f) s += (t.at(f, a) - t.at(f, b)).norm();
+  return s / static_cast<double>(t.num_frames());
+}
+
+Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double dropout = 0, double outliers = 0) {
+  Scene s;
+  auto doc = bvh::ReadBvh((std::filesystem::path(GAITLIFT_SHARED_DATA_DIR) / "mocap" / clip).string());
+  EXPECT_TRUE(doc.ok());
+  synth::MocapReport mr;
+  s.truth = *synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
+  synth::CameraPlacement place;
+  place.yaw_deg = yaw_deg;
+  s.camera = synth::PlaceLevelCamera(camera::PaperCamera(), s.truth, place);
+  synth::SynthOptions so;
+  so.noise_px = noise_px;
+  so.seed = 11;
+  so.keep_offscreen = true;
+  so.dropout = dropout;
+  so.outlier_fraction = outliers;
+  synth::SynthReport sr;
+  s.tracks = *synth::SynthesiseTracks(s.truth, s.camera, so, &sr);
+  s.thigh = 0.5 * (MeanLength(s.truth, Joint::kLHip, Joint::kLKnee) + MeanLength(s.truth, Joint::kRHip, Joint::kRKnee));
+  s.shank = 0.5 * (MeanLength(s.truth, Joint::kLKnee, Joint::kLAnkle) +
+                   MeanLength(s.truth, Joint::kRKnee, Joint::kRAnkle));
+  return s;
+}
+
+TEST(RobustSolver, SideAndObliqueViewsAt1pxWithin30mm) {
+  for (double yaw : {90.0, 60.0}) {
+    const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, yaw);
+    LegReconstructorOptions o;
+    o.thigh_m = s.thigh;
+    o.shank_m = s.shank;
+    ReconstructionReport report;
+    auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    EXPECT_NE(report.termination, ReconstructionReport::Termination::kFailure);
+    auto e = Evaluate(s.truth, *est);
+    ASSERT_TRUE(e.ok());
+    EXPECT_LT(e->overall.mpjpe_mm, 30.0) << "yaw " << yaw;
+    EXPECT_LT(e->overall.pa_mpjpe_mm, 25.0) << "yaw " << yaw;
+    EXPECT_LT(report.rms_reprojection_error_px, 2.0);
+    EXPECT_NEAR(report.thigh_m, s.thigh, 1e-9);  // Given lengths stay fixed.
+  }
+}
+
+TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
+  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 90.0, 0.05, 0.02);
+  LegReconstructorOptions o;
+  o.thigh_m = s.thigh;
+  o.shank_m = s.shank;
+  ReconstructionReport report;
+  auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+  ASSERT_TRUE(est.ok()) << est.status().message();
+  auto e = Evaluate(s.truth, *est);
+  ASSERT_TRUE(e.ok());
+  EXPECT_LT(e->overall.mpjpe_mm, 35.0);
+  size_t missing = 0, flagged = 0;
+  for (size_t f = 0; f < s.tracks.num_frames(); ++f) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (!s.tracks.has_joint[j]) continue;
+      if (!s.tracks.points[f][j].valid()) {
+        ++missing;
+        EXPECT_TRUE(est->quality[f].filled_mask & (1u << j));
+        EXPECT_TRUE(est->positions[f][j].allFinite());
+      }
+      if (est->quality[f].filled_mask & (1u << j)) ++flagged;
+    }
+  }
+  EXPECT_GT(missing, 50u);
+  EXPECT_EQ(flagged, missing);
+  EXPECT_GT(report.outliers, 10u);
+}
+
+TEST(RobustSolver, FloorGivesTheScaleWhenLimbLengthsAreUnknown) {
+  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 0.5, 90.0);
+  ReconstructionReport report;
+  auto est = ReconstructLegs(s.tracks, s.camera, LegReconstructorOptions(), &report);
+  ASSERT_TRUE(est.ok()) << est.status().message();
+  EXPECT_TRUE(report.metric);
+  EXPECT_FALSE(est->normalised);
+  EXPECT_NEAR(report.thigh_m + report.shank_m, s.thigh + s.shank, 0.1 * (s.thigh + s.shank));
+}
+
+TEST(RobustSolver, WithoutExtrinsicsTheFloorIsUnderTheFeetAndNormalisedOnRequest) {
+  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 0.5, 90.0);
+  camera::CameraModel no_pose = s.camera;
+  no_pose.has_extrinsics = false;
+  no_pose.cam_from_world_rotation.setIdentity();
+  no_pose.cam_from_world_translation_m.setZero();
+  LegReconstructorOptions o;
+  o.thigh_m = s.thigh;
+  o.shank_m = s.shank;
+  ReconstructionReport report;
+  auto est = ReconstructLegs(s.tracks, no_pose, o, &report);
+  ASSERT_TRUE(est.ok()) << est.status().message();
+  ASSERT_FALSE(report.warnings.empty());
+  double low = INFINITY;
+  for (size_t f = 0; f < est->num_frames(); ++f) {
+    low = std::min({low, est->at(f, Joint::kLAnkle).y(), est->at(f, Joint::kRAnkle).y()});
+  }
+  EXPECT_GT(low, 0.0);
+  EXPECT_LT(low, 0.1);
+  auto e = Evaluate(s.truth, *est);
+  ASSERT_TRUE(e.ok());
+  EXPECT_LT(e->overall.pa_mpjpe_mm, 30.0);  // Same shape, in another world frame.
+
+  o.normalise = true;
+  auto norm = ReconstructLegs(s.tracks, no_pose, o, &report);
+  ASSERT_TRUE(norm.ok());
+  EXPECT_TRUE(norm->normalised);
+  EXPECT_NEAR(report.thigh_m + report.shank_m, 1.0, 1e-9);
+  const double leg = (norm->at(10, Joint::kLHip) - norm->at(10, Joint::kLKnee)).norm() +
+                     (norm->at(10, Joint::kLKnee) - norm->at(10, Joint::kLAnkle)).norm();
+  EXPECT_NEAR(leg, 1.0, 1e-6);
+}
+
+TEST(RobustSolver, RejectsTracksItCannotUse) {
+  Tracks2d t;
+  t.Resize(3);
+  t.frames = {0, 1, 2};
+  t.has_joint[JointIndex(Joint::kLHip)] = true;
+  ReconstructionReport report;
+  auto r = ReconstructLegs(t, camera::PaperCamera(), LegReconstructorOptions(), &report);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("hip, knee and ankle"), std::string::npos);
+  LegReconstructorOptions bad;
+  bad.thigh_m = 0.4;
+  EXPECT_FALSE(bad.Validate().ok());
+}
+
+}  // namespace
+}  // namespace gaitlift::reconstruct
