@@ -1,1 +1,4 @@
-
+gaitlift_add_library(NAME gaitlift_export_gltf
+  SRCS gltf_writer.cc gltf_reader.cc
+  PUBLIC_LINK_LIBS gaitlift::core gaitlift::anim
+  PRIVATE_LINK_LIBS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)

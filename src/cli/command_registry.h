@@ -22,4 +22,6 @@ struct Command {
 Command AddSynthCommand(CLI::App& app);
 Command AddEvalCommand(CLI::App& app);
 Command AddReconstructCommand(CLI::App& app);
+Command AddConvertCommand(CLI::App& app);
+Command AddRetargetCommand(CLI::App& app);
 }  // namespace gaitlift::cli

@@ -13,6 +13,7 @@ constexpr const char* kDescription =
     "exported as BVH and glTF animation clips.\n"
     "\n"
     "Examples:\n"
+    "  gaitlift convert tracks.csv --camera camera.yaml -o walk.bvh -o walk.glb\n"
     "  gaitlift reconstruct tracks.csv --camera camera.yaml -o joints.csv --thigh 0.44 --shank 0.42\n"
     "  gaitlift synth walk.bvh --camera paper -o tracks.csv --truth truth.csv --noise-px 1\n"
     "  gaitlift eval truth.csv estimate.csv --json\n"
@@ -26,7 +27,8 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   CLI::App app(kDescription, "gaitlift");
   app.require_subcommand(1);
   app.set_version_flag("--version", "gaitlift 0.1.0");
-  const std::vector<Command> commands = {AddReconstructCommand(app), AddSynthCommand(app), AddEvalCommand(app)};
+  const std::vector<Command> commands = {AddConvertCommand(app), AddReconstructCommand(app), AddRetargetCommand(app),
+                                         AddSynthCommand(app), AddEvalCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

@@ -57,15 +57,14 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Window centres at k * step; frame f lies between windows Index(f) and
+// Index(f) + 1 (there is always a next one: count = (n - 1) / step + 2).
 struct Windows {
   int step = 15;  // Frames between window centres.
-  int count = 1;
-  int Index(int f) const { return std::min(f / step, count - 1); }
-  double Weight(int f) const {
-    const int k = Index(f);
-    return k + 1 < count ? static_cast<double>(f - k * step) / step : 0.0;
-  }
-  int Next(int f) const { return std::min(Index(f) + 1, count - 1); }
+  int count = 2;
+  int Index(int f) const { return f / step; }
+  double Weight(int f) const { return static_cast<double>(f - Index(f) * step) / step; }
+  int Next(int f) const { return Index(f) + 1; }
   int Nearest(int f) const { return Weight(f) < 0.5 ? Index(f) : Next(f); }
 };
 
@@ -91,7 +90,7 @@ class RobustSolver {
     centre_ = c.CentreInWorld();
     const int wf = std::max(4, static_cast<int>(std::lround(o.window_s * in.fps)));
     win_.step = std::max(2, wf / 2);
-    win_.count = std::max(1, (n_ - 1 + win_.step - 1) / win_.step + 1);
+    win_.count = (n_ - 1) / win_.step + 2;
     known_lengths_ = in.thigh_m > 0 && in.shank_m > 0;
     floor_scale_ = !known_lengths_ && in.world_from_extrinsics && !o.normalise;
     leg_ = known_lengths_ ? in.thigh_m + in.shank_m : 1.0;

@@ -1,1 +1,3 @@
-# The retarget module arrives with the retarget/export issue.
+gaitlift_add_library(NAME gaitlift_retarget
+  SRCS avatar.cc retargeter.cc
+  PUBLIC_LINK_LIBS gaitlift::core gaitlift::anim)

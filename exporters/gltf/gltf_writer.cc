@@ -1,0 +1,268 @@
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "gaitlift/core/text.h"
+#include "gaitlift/exporters/gltf_exporter.h"
+
+namespace gaitlift::exporters {
+namespace {
+
+constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
+
+// Builds one buffer of aligned views and the accessors that read them.
+class BufferBuilder {
+ public:
+  explicit BufferBuilder(tinygltf::Model* m) : m_(m) {
+    if (m_->buffers.empty()) m_->buffers.emplace_back();
+  }
+  int Add(const void* data, size_t bytes, int target) {
+    auto& buf = m_->buffers[0].data;
+    while (buf.size() % 4) buf.push_back(0);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = buf.size();
+    view.byteLength = bytes;
+    if (target) view.target = target;
+    const auto* p = static_cast<const unsigned char*>(data);
+    buf.insert(buf.end(), p, p + bytes);
+    m_->bufferViews.push_back(view);
+    return static_cast<int>(m_->bufferViews.size()) - 1;
+  }
+  int Accessor(int view, int component, int type, size_t count, std::vector<double> min = {},
+               std::vector<double> max = {}) {
+    tinygltf::Accessor a;
+    a.bufferView = view;
+    a.byteOffset = 0;
+    a.componentType = component;
+    a.type = type;
+    a.count = count;
+    a.minValues = std::move(min);
+    a.maxValues = std::move(max);
+    m_->accessors.push_back(a);
+    return static_cast<int>(m_->accessors.size()) - 1;
+  }
+
+ private:
+  tinygltf::Model* m_;
+};
+
+struct Mesh {
+  std::vector<float> positions, normals, weights;
+  std::vector<uint16_t> joints;
+  std::vector<uint16_t> indices;
+};
+
+// A box from a to b (world, rest pose) of half width w, bound to joint j.
+void AddBox(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double w, int joint, Mesh* mesh) {
+  Eigen::Vector3d axis = b - a;
+  const double len = axis.norm();
+  if (len < 1e-6) return;
+  axis /= len;
+  Eigen::Vector3d u = std::abs(axis.y()) < 0.9 ? axis.cross(Eigen::Vector3d::UnitY()) : axis.cross(Eigen::Vector3d::UnitX());
+  u.normalize();
+  const Eigen::Vector3d v = axis.cross(u);
+  // Six faces: normal, and the two in-face axes.
+  const Eigen::Vector3d centre = 0.5 * (a + b);
+  const Eigen::Vector3d half[3] = {u * w, v * w, axis * (0.5 * len)};
+  for (int f = 0; f < 6; ++f) {
+    const int k = f / 2;
+    const double s = (f % 2) ? -1.0 : 1.0;
+    const Eigen::Vector3d n = half[k].normalized() * s;
+    const Eigen::Vector3d e1 = half[(k + 1) % 3], e2 = half[(k + 2) % 3] * s;
+    const uint16_t base = static_cast<uint16_t>(mesh->positions.size() / 3);
+    const Eigen::Vector3d c = centre + half[k] * s;
+    const Eigen::Vector3d corners[4] = {c - e1 - e2, c + e1 - e2, c + e1 + e2, c - e1 + e2};
+    for (const Eigen::Vector3d& p : corners) {
+      for (int i = 0; i < 3; ++i) {
+        mesh->positions.push_back(static_cast<float>(p[i]));
+        mesh->normals.push_back(static_cast<float>(n[i]));
+      }
+      mesh->joints.insert(mesh->joints.end(), {static_cast<uint16_t>(joint), 0, 0, 0});
+      mesh->weights.insert(mesh->weights.end(), {1.0f, 0.0f, 0.0f, 0.0f});
+    }
+    for (int i : {0, 1, 2, 0, 2, 3}) mesh->indices.push_back(static_cast<uint16_t>(base + i));
+  }
+}
+
+}  // namespace
+
+StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const anim::AnimationClip& clip,
+                                              const std::string& path, const GltfExportOptions& options) {
+  GAITLIFT_RETURN_IF_ERROR(sk.Validate());
+  GAITLIFT_RETURN_IF_ERROR(clip.Validate(sk));
+  const std::string lower = ToLower(path);
+  const bool binary = EndsWith(lower, ".glb");
+  if (!binary && !EndsWith(lower, ".gltf")) return InvalidArgument(path + ": expected a .glb or .gltf file name");
+  const size_t J = sk.joints.size();
+  if (J > 65535) return InvalidArgument("skeleton: too many joints for glTF joint indices");
+
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  m.asset.generator = "gaitlift";
+  BufferBuilder bb(&m);
+
+  // Joint nodes with rest translations; world rest positions for the skin.
+  std::vector<Eigen::Vector3d> rest_world(J);
+  for (size_t j = 0; j < J; ++j) {
+    tinygltf::Node node;
+    node.name = sk.joints[j].name;
+    const Eigen::Vector3d t = sk.joints[j].rest_offset_m + (j == 0 ? clip.root_translation_m[0] : Eigen::Vector3d::Zero());
+    node.translation = {t.x(), t.y(), t.z()};
+    const int p = sk.joints[j].parent;
+    rest_world[j] = sk.joints[j].rest_offset_m + (p >= 0 ? rest_world[p] : Eigen::Vector3d::Zero());
+    m.nodes.push_back(node);
+  }
+  for (size_t j = 1; j < J; ++j) m.nodes[sk.joints[j].parent].children.push_back(static_cast<int>(j));
+
+  // Skin: inverse bind matrices of the rest pose (pure translations).
+  std::vector<float> ibm(16 * J, 0.0f);
+  for (size_t j = 0; j < J; ++j) {
+    float* M = &ibm[16 * j];
+    M[0] = M[5] = M[10] = M[15] = 1.0f;
+    M[12] = static_cast<float>(-rest_world[j].x());
+    M[13] = static_cast<float>(-rest_world[j].y());
+    M[14] = static_cast<float>(-rest_world[j].z());
+  }
+  tinygltf::Skin skin;
+  skin.name = "avatar";
+  for (size_t j = 0; j < J; ++j) skin.joints.push_back(static_cast<int>(j));
+  skin.skeleton = 0;
+  skin.inverseBindMatrices =
+      bb.Accessor(bb.Add(ibm.data(), ibm.size() * 4, 0), kFloat, TINYGLTF_TYPE_MAT4, J);
+  m.skins.push_back(skin);
+
+  std::vector<int> scene_nodes = {0};
+  if (options.mannequin) {
+    Mesh mesh;
+    const double leg = (rest_world[0] - rest_world.back()).norm() + 1e-9;
+    for (size_t j = 1; j < J; ++j) {
+      const int p = sk.joints[j].parent;
+      const double len = sk.joints[j].rest_offset_m.norm();
+      AddBox(rest_world[p], rest_world[j], std::clamp(0.18 * len, 0.02, 0.08), p, &mesh);
+    }
+    for (size_t j = 0; j < J; ++j) {
+      if (!sk.IsLeaf(static_cast<int>(j))) continue;
+      const double len = sk.joints[j].end_offset_m.norm();
+      AddBox(rest_world[j], rest_world[j] + sk.joints[j].end_offset_m, std::clamp(0.3 * len, 0.02, 0.09),
+             static_cast<int>(j), &mesh);
+    }
+    (void)leg;
+    std::vector<double> mn(3, INFINITY), mx(3, -INFINITY);
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+      mn[i % 3] = std::min(mn[i % 3], static_cast<double>(mesh.positions[i]));
+      mx[i % 3] = std::max(mx[i % 3], static_cast<double>(mesh.positions[i]));
+    }
+    const size_t nv = mesh.positions.size() / 3;
+    tinygltf::Primitive prim;
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    prim.attributes["POSITION"] = bb.Accessor(bb.Add(mesh.positions.data(), mesh.positions.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
+                                              kFloat, TINYGLTF_TYPE_VEC3, nv, mn, mx);
+    prim.attributes["NORMAL"] = bb.Accessor(bb.Add(mesh.normals.data(), mesh.normals.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
+                                            kFloat, TINYGLTF_TYPE_VEC3, nv);
+    prim.attributes["JOINTS_0"] =
+        bb.Accessor(bb.Add(mesh.joints.data(), mesh.joints.size() * 2, TINYGLTF_TARGET_ARRAY_BUFFER),
+                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, nv);
+    prim.attributes["WEIGHTS_0"] = bb.Accessor(bb.Add(mesh.weights.data(), mesh.weights.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
+                                               kFloat, TINYGLTF_TYPE_VEC4, nv);
+    prim.indices = bb.Accessor(bb.Add(mesh.indices.data(), mesh.indices.size() * 2, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                               TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, mesh.indices.size());
+    tinygltf::Material mat;
+    mat.name = "mannequin";
+    mat.pbrMetallicRoughness.baseColorFactor = {0.55, 0.62, 0.75, 1.0};
+    mat.pbrMetallicRoughness.metallicFactor = 0.0;
+    mat.pbrMetallicRoughness.roughnessFactor = 0.8;
+    m.materials.push_back(mat);
+    prim.material = 0;
+    tinygltf::Mesh gm;
+    gm.name = "mannequin";
+    gm.primitives.push_back(prim);
+    m.meshes.push_back(gm);
+    tinygltf::Node mesh_node;
+    mesh_node.name = "mannequin";
+    mesh_node.mesh = 0;
+    mesh_node.skin = 0;
+    m.nodes.push_back(mesh_node);
+    scene_nodes.push_back(static_cast<int>(m.nodes.size()) - 1);
+  }
+
+  // Animation.
+  const size_t n = clip.num_frames();
+  std::vector<float> times(n);
+  for (size_t f = 0; f < n; ++f) {
+    times[f] = static_cast<float>(static_cast<double>(f) * clip.frame_time_s);
+    if (f > 0 && !(times[f] > times[f - 1])) {
+      return InvalidArgument("clip: frame times are not strictly increasing in float32 (frame time too small)");
+    }
+  }
+  const int time_acc = bb.Accessor(bb.Add(times.data(), times.size() * 4, 0), kFloat, TINYGLTF_TYPE_SCALAR, n,
+                                   {static_cast<double>(times.front())}, {static_cast<double>(times.back())});
+  tinygltf::Animation anim;
+  anim.name = options.clip_name;
+  auto add_channel = [&](int node, const char* path_name, int output) {
+    tinygltf::AnimationSampler s;
+    s.input = time_acc;
+    s.output = output;
+    s.interpolation = "LINEAR";
+    anim.samplers.push_back(s);
+    tinygltf::AnimationChannel c;
+    c.sampler = static_cast<int>(anim.samplers.size()) - 1;
+    c.target_node = node;
+    c.target_path = path_name;
+    anim.channels.push_back(c);
+  };
+  std::vector<float> trans(3 * n);
+  for (size_t f = 0; f < n; ++f) {
+    const Eigen::Vector3d t = clip.root_translation_m[f] + sk.joints[0].rest_offset_m;
+    for (int i = 0; i < 3; ++i) trans[3 * f + i] = static_cast<float>(t[i]);
+  }
+  add_channel(0, "translation", bb.Accessor(bb.Add(trans.data(), trans.size() * 4, 0), kFloat, TINYGLTF_TYPE_VEC3, n));
+  for (size_t j = 0; j < J; ++j) {
+    std::vector<float> q(4 * n);
+    for (size_t f = 0; f < n; ++f) {
+      const Eigen::Quaterniond& r = clip.local_rotation[f][j];
+      const double norm = r.norm();
+      q[4 * f + 0] = static_cast<float>(r.x() / norm);
+      q[4 * f + 1] = static_cast<float>(r.y() / norm);
+      q[4 * f + 2] = static_cast<float>(r.z() / norm);
+      q[4 * f + 3] = static_cast<float>(r.w() / norm);
+    }
+    add_channel(static_cast<int>(j), "rotation", bb.Accessor(bb.Add(q.data(), q.size() * 4, 0), kFloat, TINYGLTF_TYPE_VEC4, n));
+  }
+  m.animations.push_back(anim);
+  m.buffers[0].name = "data";
+  tinygltf::Scene scene;
+  scene.name = "gaitlift";
+  scene.nodes = scene_nodes;
+  m.scenes.push_back(scene);
+  m.defaultScene = 0;
+
+  // Serialise, and parse back before anything is written.
+  tinygltf::TinyGLTF io;
+  std::ostringstream os;
+  if (!io.WriteGltfSceneToStream(&m, os, !binary, binary)) return Internal(path + ": tinygltf could not serialise");
+  std::string bytes = os.str();
+  tinygltf::Model back;
+  std::string err, warn;
+  const bool ok = binary ? io.LoadBinaryFromMemory(&back, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                   static_cast<unsigned>(bytes.size()))
+                         : io.LoadASCIIFromString(&back, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()), "");
+  if (!ok || back.nodes.size() != m.nodes.size() || back.animations.size() != 1 ||
+      back.animations[0].channels.size() != anim.channels.size()) {
+    return Internal(path + ": the written glTF does not read back (" + err + ")");
+  }
+  if (binary) return std::vector<PendingFile>{{path, bytes}};
+  // .gltf: move the embedded buffer into NAME.bin beside it.
+  const std::filesystem::path p(path);
+  const std::string bin_name = p.stem().string() + ".bin";
+  nlohmann::json j = nlohmann::json::parse(bytes);
+  j["buffers"][0]["uri"] = bin_name;
+  const std::string bin(reinterpret_cast<const char*>(m.buffers[0].data.data()), m.buffers[0].data.size());
+  return std::vector<PendingFile>{{path, j.dump(2) + "\n"}, {(p.parent_path() / bin_name).string(), bin}};
+}
+
+}  // namespace gaitlift::exporters

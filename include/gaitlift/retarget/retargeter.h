@@ -1,0 +1,63 @@
+// From 3D joint trajectories to an animated avatar skeleton.
+//
+// The default avatar is a full biped (hips, spine chain, neck, head, arms,
+// legs, feet, toes) in a T-pose rest, facing +Z with its left at +X, +Y up,
+// sized to the subject: the leg bones take the reconstructed limb lengths,
+// so its hip, knee, ankle and toe joints land on the reconstructed points.
+// Bone axes in the rest pose are the world axes; every bone points from its
+// joint to its child. Retargeting gives per frame: root translation = mid-hip,
+// pelvis orientation from the hip line and gravity, hip rotations, a pure
+// knee hinge about the leg plane's normal, and the ankle aiming the toe. The
+// upper body keeps a natural rest (arms down), optionally swinging the arms
+// counter to the legs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "gaitlift/anim/skeleton.h"
+#include "gaitlift/core/types.h"
+
+namespace gaitlift::retarget {
+
+enum class NamePreset { kMixamo, kMixamoRig, kCmu };
+StatusOr<NamePreset> ParseNamePreset(const std::string& name);
+
+// Measured from the trajectories (medians over frames).
+struct BodyDimensions {
+  double thigh_m = 0.44, shank_m = 0.43;
+  double half_pelvis_m = 0.09;
+  double toe_m = 0.15;  // Ankle to toe joint.
+  bool has_toe = false;
+};
+StatusOr<BodyDimensions> MeasureBody(const JointTrajectories3d& joints);
+
+// The default skeleton and the indices of the joints retargeting drives.
+struct Avatar {
+  anim::Skeleton skeleton;
+  int hips = 0;
+  int up_leg[2] = {-1, -1}, leg[2] = {-1, -1}, foot[2] = {-1, -1}, toe[2] = {-1, -1};
+  int arm[2] = {-1, -1};
+};
+Avatar MakeDefaultAvatar(const BodyDimensions& body, NamePreset names);
+
+struct RetargetOptions {
+  bool arm_swing = false;        // Swing the arms counter to the legs.
+  double arm_swing_gain = 0.6;   // Arm swing per radian of the opposite hip's flexion.
+};
+
+struct RetargetReport {
+  size_t frames = 0;
+  double max_joint_error_m = 0.0;  // Largest distance of a skeleton joint from its input point.
+  std::vector<std::string> warnings;
+};
+
+// Needs both legs' hip, knee and ankle in every frame (the reconstruction fills them).
+StatusOr<anim::AnimationClip> RetargetToAvatar(const JointTrajectories3d& joints, const Avatar& avatar,
+                                               const RetargetOptions& options, RetargetReport* report);
+
+// The world positions of the avatar's leg joints (and mid-hip) per frame, as
+// a joints CSV with the frames and times of `like`.
+JointTrajectories3d AvatarJoints(const Avatar& avatar, const anim::AnimationClip& clip, const JointTrajectories3d& like);
+
+}  // namespace gaitlift::retarget

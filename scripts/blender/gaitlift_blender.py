@@ -1,0 +1,150 @@
+"""Blender-side helpers for gaitlift (run inside Blender 3.4+ with --python).
+
+Imports a BVH or glTF/GLB made by gaitlift with the work-arounds Debian's
+Blender 3.4 needs (see ../shared/FORMATS.md):
+- its BVH importer opens files with mode 'rU', which Python 3.11 rejects;
+- its glTF importer uses numpy.bool, gone in NumPy 1.24;
+and sets the scene's frame rate and range from the clip.
+"""
+import builtins
+import json
+import math
+import os
+
+import bpy
+
+
+def _patch_bvh_open():
+    import io_anim_bvh.import_bvh as import_bvh
+
+    def open_without_u(path, mode="r", *args, **kwargs):
+        return builtins.open(path, mode.replace("U", ""), *args, **kwargs)
+
+    import_bvh.open = open_without_u
+
+
+def _patch_numpy_bool():
+    try:
+        import numpy
+        if not hasattr(numpy, "bool"):
+            numpy.bool = bool
+    except ImportError:
+        pass
+
+
+def clear_scene():
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+
+
+def _set_fps(scene, fps):
+    whole = max(1, int(round(fps)))
+    scene.render.fps = whole
+    scene.render.fps_base = whole / fps
+
+
+def bvh_frame_time(path):
+    with builtins.open(path) as f:
+        for line in f:
+            if line.strip().lower().startswith("frame time"):
+                return float(line.split(":", 1)[1])
+    raise ValueError(f"{path}: no Frame Time line")
+
+
+
+
+def import_clip(path, bvh_scale=1.0):
+    """Imports the clip into the current scene; returns (armature, first_frame, frame_count, fps)."""
+    scene = bpy.context.scene
+    lower = path.lower()
+    if lower.endswith(".bvh"):
+        _patch_bvh_open()
+        dt = bvh_frame_time(path)
+        _set_fps(scene, 1.0 / dt)
+        bpy.ops.import_anim.bvh(filepath=path, global_scale=bvh_scale, frame_start=1, use_fps_scale=False,
+                                update_scene_fps=False, update_scene_duration=True, rotate_mode="NATIVE",
+                                axis_forward="-Z", axis_up="Y")
+    elif lower.endswith(".glb") or lower.endswith(".gltf"):
+        _patch_numpy_bool()
+        fps = _gltf_fps(path)
+        _set_fps(scene, fps)
+        bpy.ops.import_scene.gltf(filepath=path)
+    else:
+        raise ValueError(f"{path}: expected .bvh, .glb or .gltf")
+    arms = [o for o in scene.objects if o.type == "ARMATURE"]
+    if not arms:
+        raise RuntimeError(f"{path}: no armature was imported")
+    arm = arms[0]
+    action = arm.animation_data.action if arm.animation_data else None
+    if action is None:
+        raise RuntimeError(f"{path}: the armature has no action")
+    start, end = action.frame_range
+    first = int(round(start))
+    count = int(round(end)) - first + 1
+    scene.frame_start = first
+    scene.frame_end = first + count - 1
+    return arm, first, count, scene.render.fps / scene.render.fps_base
+
+
+def _gltf_fps(path):
+    """Frame rate from the spacing of the first animation's key times."""
+    import struct
+    with builtins.open(path, "rb") as f:
+        data = f.read()
+    if data[:4] == b"glTF":
+        json_len = struct.unpack_from("<I", data, 12)[0]
+        doc = json.loads(data[20:20 + json_len])
+        bin_start = 20 + json_len + 8
+        blob = data[bin_start:]
+    else:
+        doc = json.loads(data)
+        uri = doc["buffers"][0]["uri"]
+        with builtins.open(os.path.join(os.path.dirname(path), uri), "rb") as f:
+            blob = f.read()
+    acc = doc["accessors"][doc["animations"][0]["samplers"][0]["input"]]
+    view = doc["bufferViews"][acc["bufferView"]]
+    off = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
+    n = acc["count"]
+    times = struct.unpack_from(f"<{n}f", blob, off)
+    if n < 2:
+        return 30.0
+    return (n - 1) / (times[-1] - times[0])
+
+
+def bone_world_heads(arm, first, count, names=None):
+    """{bone: [[x, y, z] per frame]} in Blender's world (Z up)."""
+    scene = bpy.context.scene
+    out = {}
+    bones = [pb for pb in arm.pose.bones if names is None or pb.name in names]
+    for pb in bones:
+        out[pb.name] = []
+    for i in range(count):
+        scene.frame_set(first + i)
+        for pb in bones:
+            p = arm.matrix_world @ pb.head
+            out[pb.name].append([p.x, p.y, p.z])
+    return out
+
+
+def render_frame(path_png, frame, resolution=(640, 480)):
+    """Renders one frame with a camera that looks at the armature from the side."""
+    scene = bpy.context.scene
+    scene.frame_set(frame)
+    arm = [o for o in scene.objects if o.type == "ARMATURE"][0]
+    hips = arm.matrix_world @ arm.pose.bones[0].head
+    cam_data = bpy.data.cameras.new("gaitlift_camera")
+    cam = bpy.data.objects.new("gaitlift_camera", cam_data)
+    scene.collection.objects.link(cam)
+    cam.location = (hips.x + 4.5, hips.y - 0.5, 1.0)
+    direction = hips - cam.location
+    direction.z = 0.0
+    cam.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
+    scene.camera = cam
+    light_data = bpy.data.lights.new("gaitlift_sun", type="SUN")
+    light = bpy.data.objects.new("gaitlift_sun", light_data)
+    light.rotation_euler = (math.radians(50), 0, math.radians(30))
+    scene.collection.objects.link(light)
+    bpy.ops.mesh.primitive_plane_add(size=20, location=(hips.x, hips.y, 0))
+    scene.render.engine = "BLENDER_WORKBENCH"
+    scene.render.resolution_x, scene.render.resolution_y = resolution
+    scene.render.filepath = path_png
+    bpy.ops.render.render(write_still=True)
