@@ -57,8 +57,11 @@ struct Mesh {
   std::vector<uint16_t> indices;
 };
 
-// A box from a to b (world, rest pose) of half width w, bound to joint j.
-void AddBox(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double w, int joint, Mesh* mesh) {
+// A box from a to b (world, rest pose) of half width w, raised by `lift`
+// along +Y, bound to joint j.
+void AddBox(Eigen::Vector3d a, Eigen::Vector3d b, double w, int joint, Mesh* mesh, double lift = 0.0) {
+  a.y() += lift;
+  b.y() += lift;
   Eigen::Vector3d axis = b - a;
   const double len = axis.norm();
   if (len < 1e-6) return;
@@ -147,9 +150,10 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
     }
     for (size_t j = 0; j < J; ++j) {
       if (!sk.IsLeaf(static_cast<int>(j))) continue;
-      const double len = sk.joints[j].end_offset_m.norm();
-      AddBox(rest_world[j], rest_world[j] + sk.joints[j].end_offset_m, std::clamp(0.3 * len, 0.02, 0.09),
-             static_cast<int>(j), &mesh);
+      const Eigen::Vector3d& end = sk.joints[j].end_offset_m;
+      const double w = std::clamp(0.3 * end.norm(), 0.02, 0.09);
+      // A tip that points down (a toe reaching the floor) sits on it: its box is raised by its half width.
+      AddBox(rest_world[j], rest_world[j] + end, w, static_cast<int>(j), &mesh, end.y() < 0 ? w : 0.0);
     }
     (void)leg;
     std::vector<double> mn(3, INFINITY), mx(3, -INFINITY);

@@ -125,6 +125,40 @@ def bone_world_heads(arm, first, count, names=None):
     return out
 
 
+def bone_world_tails(arm, first, count, names):
+    """{bone: [[x, y, z] per frame]} of the bones' tails (a leaf's tail is its End Site in a BVH import)."""
+    scene = bpy.context.scene
+    out = {n: [] for n in names if n in arm.pose.bones}
+    for i in range(count):
+        scene.frame_set(first + i)
+        for n in out:
+            p = arm.matrix_world @ arm.pose.bones[n].tail
+            out[n].append([p.x, p.y, p.z])
+    return out
+
+
+def lowest_mesh_point(first, count):
+    """Per frame, the lowest z of every deformed mesh vertex (None without meshes)."""
+    scene = bpy.context.scene
+    meshes = [o for o in scene.objects if o.type == "MESH"]
+    if not meshes:
+        return None
+    out = []
+    for i in range(count):
+        scene.frame_set(first + i)
+        deps = bpy.context.evaluated_depsgraph_get()
+        low = float("inf")
+        for o in meshes:
+            ev = o.evaluated_get(deps)
+            me = ev.to_mesh()
+            mw = ev.matrix_world
+            for v in me.vertices:
+                low = min(low, (mw @ v.co).z)
+            ev.to_mesh_clear()
+        out.append(low)
+    return out
+
+
 def render_frame(path_png, frame, resolution=(640, 480)):
     """Renders one frame with a camera that looks at the armature from the side."""
     scene = bpy.context.scene

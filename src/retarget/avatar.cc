@@ -88,7 +88,7 @@ Avatar MakeDefaultAvatar(const BodyDimensions& b, NamePreset preset) {
     a.foot[s] = add(n.foot[s], a.leg[s], {0, -b.shank_m, 0});
     // The toe joint in front of and below the ankle (foot flat in the rest pose).
     const Eigen::Vector3d toe_dir = Eigen::Vector3d(0, -0.35, 0.94).normalized();
-    a.toe[s] = add(n.toe[s], a.foot[s], b.toe_m * toe_dir, {0, 0, 0.05 * H});
+    a.toe[s] = add(n.toe[s], a.foot[s], b.toe_m * toe_dir, {0, -b.stance_toe_height_m, 0.04 * H});
   }
   return a;
 }

@@ -58,6 +58,16 @@ StatusOr<BodyDimensions> MeasureBody(const JointTrajectories3d& t) {
   } else {
     b.toe_m = 0.17 * (b.thigh_m + b.shank_m);
   }
+  std::vector<double> lows;
+  const Joint foot_l = b.has_toe ? Joint::kLToe : Joint::kLAnkle, foot_r = b.has_toe ? Joint::kRToe : Joint::kRAnkle;
+  for (size_t f = 0; f < t.num_frames(); ++f) {
+    const double low = std::min(t.at(f, foot_l).y(), t.at(f, foot_r).y());
+    if (std::isfinite(low)) lows.push_back(low);
+  }
+  if (!lows.empty()) {
+    std::nth_element(lows.begin(), lows.begin() + static_cast<long>(lows.size() / 20), lows.end());
+    b.stance_toe_height_m = std::clamp(lows[lows.size() / 20], 0.0, 0.5 * (b.thigh_m + b.shank_m));
+  }
   if (!(b.thigh_m > 0) || !(b.shank_m > 0) || !(b.half_pelvis_m > 0) || !std::isfinite(b.toe_m)) {
     return InvalidArgument("joints: the legs have no length (hip, knee and ankle coincide or are missing in every frame)");
   }

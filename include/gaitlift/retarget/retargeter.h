@@ -29,6 +29,10 @@ struct BodyDimensions {
   double half_pelvis_m = 0.09;
   double toe_m = 0.15;  // Ankle to toe joint.
   bool has_toe = false;
+  // Height of the toe joint (or, without toes, the ankle) above the floor
+  // when the foot is down: the toe tip (End Site) reaches down by this much,
+  // so the avatar's sole meets the floor in stance.
+  double stance_toe_height_m = 0.03;
 };
 StatusOr<BodyDimensions> MeasureBody(const JointTrajectories3d& joints);
 

@@ -7,6 +7,13 @@ import path from 'node:path';
 import { BVHLoader } from 'three/addons/loaders/BVHLoader.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 
+// three's FileLoader reports progress with the DOM's ProgressEvent, which Node lacks.
+if (typeof globalThis.ProgressEvent === 'undefined') {
+  globalThis.ProgressEvent = class ProgressEvent {
+    constructor(type, init = {}) { this.type = type; Object.assign(this, init); }
+  };
+}
+
 let failed = false;
 for (const file of process.argv.slice(2)) {
   try {
