@@ -20,6 +20,7 @@ struct SynthArgs {
   synth::SynthOptions options;
   synth::CameraPlacement placement;
   bool keep_first_frame = false;
+  bool quiet = false;
 };
 
 std::string DefaultCameraOut(const std::string& tracks) {
@@ -67,6 +68,7 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   files.insert(files.begin(), PendingFile{a.output, io::FormatTracksCsv(tracks)});
   if (!a.truth.empty()) files.push_back({a.truth, io::FormatJointsCsv(*truth)});
   GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(files));
+  if (a.quiet) return 0;
 
   out << "synth: " << a.mocap << ": " << doc.joints.size() << " joints, " << truth->num_frames() << " frames at "
       << FormatFixed(1.0 / doc.frame_time_s, 3) << " fps\n";
@@ -120,6 +122,7 @@ Command AddSynthCommand(CLI::App& app) {
   sub->add_option("--units", args->units, "BVH units: m, cm, inch, cmu or metres per unit (default: guessed)");
   sub->add_flag("--keep-first-frame", args->keep_first_frame, "Never drop a T-pose first frame");
   sub->add_flag("--keep-offscreen", args->options.keep_offscreen, "Keep points outside the image");
+  sub->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
   return {sub, [args](std::ostream& out, std::ostream&) -> StatusOr<int> {
             GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->output, {args->mocap, args->camera}, "-o"));
             if (!args->truth.empty()) {

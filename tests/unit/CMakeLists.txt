@@ -19,3 +19,6 @@ gaitlift_add_test(NAME synth_test LABEL unit/synth
 gaitlift_add_test(NAME reconstruct_test LABEL unit/reconstruct
   SRCS reconstruct/metrics_test.cc reconstruct/leg_reconstructor_test.cc
   LINK_LIBS gaitlift::reconstruct gaitlift::synth gaitlift_test_support)
+gaitlift_add_test(NAME exporters_test LABEL unit/exporters
+  SRCS exporters/exporters_test.cc
+  LINK_LIBS gaitlift::export_bvh gaitlift::export_gltf gaitlift::retarget gaitlift::synth gaitlift_test_support)
