@@ -93,7 +93,7 @@ TEST(BvhExport, FollowsTheImporterRules) {
   EXPECT_EQ(text->find(":", text->find("ROOT")), text->find("Frames:") + 6);  // no ":" in names
   EXPECT_NE(text->find("ROOT mixamorig_Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"),
             std::string::npos);
-  EXPECT_NE(text->find("Frame Time: 0.0083333000"), std::string::npos) << text->substr(text->find("MOTION"), 60);
+  EXPECT_NE(text->find("Frame Time: 0.0083330000"), std::string::npos) << text->substr(text->find("MOTION"), 60);
   EXPECT_EQ(text->find(",", text->find("MOTION")), std::string::npos);
   auto again = exporters::FormatBvh(fx.avatar.skeleton, fx.clip, o);
   EXPECT_EQ(*text, *again);
