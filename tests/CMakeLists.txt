@@ -6,3 +6,4 @@ target_include_directories(gaitlift_test_support INTERFACE ${CMAKE_CURRENT_BINAR
 add_subdirectory(unit)
 add_subdirectory(cli)
 add_subdirectory(integration)
+add_subdirectory(golden)

@@ -24,4 +24,5 @@ Command AddEvalCommand(CLI::App& app);
 Command AddReconstructCommand(CLI::App& app);
 Command AddConvertCommand(CLI::App& app);
 Command AddRetargetCommand(CLI::App& app);
+Command AddDiffCommand(CLI::App& app);
 }  // namespace gaitlift::cli

@@ -17,6 +17,7 @@ constexpr const char* kDescription =
     "  gaitlift reconstruct tracks.csv --camera camera.yaml -o joints.csv --thigh 0.44 --shank 0.42\n"
     "  gaitlift synth walk.bvh --camera paper -o tracks.csv --truth truth.csv --noise-px 1\n"
     "  gaitlift eval truth.csv estimate.csv --json\n"
+    "  gaitlift diff golden.bvh new.bvh --tol-rot 0.01\n"
     "\n"
     "Exit codes: 0 success, 1 a difference or a failed quality gate, 2 bad usage or bad input.\n"
     "Run 'gaitlift COMMAND --help' for a command's options.";
@@ -28,7 +29,7 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   app.require_subcommand(1);
   app.set_version_flag("--version", "gaitlift 0.1.0");
   const std::vector<Command> commands = {AddConvertCommand(app), AddReconstructCommand(app), AddRetargetCommand(app),
-                                         AddSynthCommand(app), AddEvalCommand(app)};
+                                         AddDiffCommand(app), AddSynthCommand(app), AddEvalCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

@@ -463,7 +463,7 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = o_.max_iterations;
-  so.num_threads = o_.num_threads;
+  so.num_threads = 1;  // Threads work across segments; one solve is sequential, so bytes never depend on them.
   so.function_tolerance = 1e-8;
   so.parameter_tolerance = 1e-9;
   so.logging_type = ceres::SILENT;
