@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "gaitlift/core/text.h"
-#include "paper_ga.h"
+#include "ga_sequence.h"
 #include "robust_solver.h"
 
 namespace gaitlift::reconstruct {
@@ -134,9 +134,15 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   if (!solved.ok()) return solved.status();
   JointTrajectories3d out = std::move(solved).value();
   report->solver = options.solver == SolverKind::kGa ? "ga" : "robust";
-  report->metric = known || (in.world_from_extrinsics && !options.normalise);
+  report->metric = known || (in.world_from_extrinsics && !options.normalise && options.solver == SolverKind::kRobust);
+  if (options.solver == SolverKind::kGa && !known) {
+    report->scale_source = "none (the GA gives shape only; normalised, leg length 1)";
+    const double leg_ga = 1.0;
+    report->thigh_m = report->thigh_m > 0 ? report->thigh_m : 0.5 * leg_ga;
+    report->shank_m = report->shank_m > 0 ? report->shank_m : 0.5 * leg_ga;
+  }
   const double leg = report->thigh_m + report->shank_m;
-  if (!in.world_from_extrinsics) {
+  if (!in.world_from_extrinsics || report->needs_floor) {
     // The floor under the feet: the lower ankle rests at ankle height.
     std::vector<double> lows;
     for (size_t f = 0; f < out.num_frames(); ++f) {

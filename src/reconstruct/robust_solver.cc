@@ -50,12 +50,6 @@ void FillGaps(std::vector<double>* v, double fallback) {
   }
 }
 
-double Median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
-  if (v.empty()) return kNaN;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 // Window centres at k * step; frame f lies between windows Index(f) and
 // Index(f) + 1 (there is always a next one: count = (n - 1) / step + 2).

@@ -17,7 +17,7 @@ gaitlift_add_test(NAME synth_test LABEL unit/synth
   SRCS synth/synth_test.cc
   LINK_LIBS gaitlift::synth gaitlift::io gaitlift_test_support assimp::assimp opencv_core opencv_calib3d)
 gaitlift_add_test(NAME reconstruct_test LABEL unit/reconstruct
-  SRCS reconstruct/metrics_test.cc reconstruct/leg_reconstructor_test.cc
+  SRCS reconstruct/metrics_test.cc reconstruct/leg_reconstructor_test.cc reconstruct/paper_ga_test.cc
   LINK_LIBS gaitlift::reconstruct gaitlift::synth gaitlift_test_support)
 gaitlift_add_test(NAME exporters_test LABEL unit/exporters
   SRCS exporters/exporters_test.cc

@@ -12,6 +12,7 @@
 // - kGa: the paper's method (Pan & Ma 2003), see paper_ga.h.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -45,6 +46,9 @@ struct LegReconstructorOptions {
   int max_iterations = 60;
   int num_threads = 1;               // Results are identical for any count.
   std::uint64_t seed = 1;            // For the GA.
+  int ga_generations = 150;          // GA: generations at most for a new plane.
+  double ga_stop_error = 2e-3;       // GA: the preset error that stops the search.
+  double ga_split_error = 0.02;      // GA: a plane grows while its error stays below this (or 3x its start).
   Status Validate() const;
 };
 
@@ -65,6 +69,8 @@ struct ReconstructionReport {
   std::string scale_source;           // "given lengths", "height", "floor", "normalised".
   std::string world_source;           // "camera extrinsics" or "level camera assumed".
   double seconds = 0.0;
+  size_t generations_total = 0;       // GA generations over all planes.
+  bool needs_floor = false;           // Positions are camera-levelled; the floor comes from the feet.
   std::vector<std::string> warnings;
   std::string BriefReport() const;
 };
