@@ -26,6 +26,7 @@ Status LegReconstructorOptions::Validate() const {
   if (!(window_s > 0.05) || !std::isfinite(window_s)) return InvalidArgument("--window: must be more than 0.05 s");
   if (max_iterations < 1) return InvalidArgument("--max-iterations: must be >= 1");
   if (num_threads < 1) return InvalidArgument("--threads: must be >= 1");
+  if (!(segment_s >= 2.0) || !std::isfinite(segment_s)) return InvalidArgument("--segment: must be at least 2 seconds");
   return Status::Ok();
 }
 

@@ -44,7 +44,8 @@ struct LegReconstructorOptions {
   double floor_sigma_m = 0.02;       // How closely the stance ankle keeps its height (extrinsics known).
   double floor_change_m = 0.01;      // How much that height may drift from one window to the next.
   int max_iterations = 60;
-  int num_threads = 1;               // Results are identical for any count.
+  int num_threads = 1;               // Segments solved in parallel; results are identical for any count.
+  double segment_s = 30.0;           // Long sequences are solved in segments this long (1 s overlaps).
   std::uint64_t seed = 1;            // For the GA.
   int ga_generations = 150;          // GA: generations at most for a new plane.
   double ga_stop_error = 2e-3;       // GA: the preset error that stops the search.
