@@ -175,9 +175,11 @@ class Ga {
       pop.swap(pool);
       err[0] = best_err;
       for (int i = 1; i < P; ++i) err[i] = Error(pop[i], nullptr, nullptr);
+      history_.push_back(err[best_index()]);
     }
     GaResult r;
     r.generations = gen;
+    r.best_history = history_;
     r.error = Error(pop[best_index()], &r.normal, &r.depths);
     return r;
   }
@@ -188,6 +190,7 @@ class Ga {
   std::mt19937_64 rng_;
   Layout layout_;
   unsigned max_int_ = 1023;
+  std::vector<double> history_;
 };
 
 // Depths on the plane n.x = D: K = D / (a.n).

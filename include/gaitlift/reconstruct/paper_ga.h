@@ -58,11 +58,24 @@ struct GaResult {
   std::vector<std::vector<double>> depths;           // K per frame and point (NaN where unseen).
   double error = 0.0;                                // N at the answer (normalised).
   int generations = 0;                               // Until the stop error (or the cap).
+  std::vector<double> best_history;                  // Best N after each generation (GA only).
 };
 
 GaResult SolveGa(const GaProblem& problem, const GaOptions& options);
 // N for given depths and normal (for reports and tests).
 double PaperError(const GaProblem& problem, const std::vector<std::vector<double>>& depths,
                   const Eigen::Vector3d& normal, double weight_rigidity);
+
+}  // namespace gaitlift::reconstruct
+
+namespace gaitlift::reconstruct {
+
+// The robust counterpart on the paper's own problem: a maximum-likelihood fit
+// of one coplanar chain (Ceres): the plane (normal angles, distance) and, per
+// frame, the first point in the plane and each link's angle in the plane,
+// minimising the image-plane error of every observed point (f = 1 units),
+// with the first link's length known. Started from a spread of plane normals;
+// the best fit wins.
+GaResult SolveChainMaximumLikelihood(const GaProblem& problem);
 
 }  // namespace gaitlift::reconstruct

@@ -71,6 +71,16 @@ TEST(PaperGa, NoiseFreeRecoversNormalAndEndpointWithin1e3) {
   EXPECT_GT(r.generations, 0);
 }
 
+TEST(ChainMaximumLikelihood, NoiseFreeRecoversNormalAndEndpointWithin1e3) {
+  const GaProblem p = ProblemFrom(PaperLinks());
+  const GaResult r = SolveChainMaximumLikelihood(p);
+  const Eigen::Vector3d expected = Eigen::Vector3d(0.5, 0.5, 1.0).normalized();
+  EXPECT_LT((r.normal - expected).norm(), 1e-3) << r.normal.transpose();
+  const Eigen::Vector3d end = r.depths[0][0] * p.rays[0][0];
+  EXPECT_LT((end - Eigen::Vector3d(2, 2, 1)).norm(), 1e-3) << end.transpose();
+  EXPECT_NEAR(r.plane_distance, 6.0 / std::sqrt(6.0), 1e-3);  // x + y + 2z = 6 with a unit normal.
+}
+
 TEST(PaperGa, SameSeedSameAnswer) {
   const GaProblem p = ProblemFrom(PaperLinks());
   GaOptions o;
