@@ -25,4 +25,5 @@ Command AddReconstructCommand(CLI::App& app);
 Command AddConvertCommand(CLI::App& app);
 Command AddRetargetCommand(CLI::App& app);
 Command AddDiffCommand(CLI::App& app);
+Command AddImportCommand(CLI::App& app);
 }  // namespace gaitlift::cli

@@ -14,6 +14,7 @@ constexpr const char* kDescription =
     "\n"
     "Examples:\n"
     "  gaitlift convert tracks.csv --camera camera.yaml -o walk.bvh -o walk.glb\n"
+    "  gaitlift convert openpose_json/ --camera camera.yaml -o walk.glb --height 1.75 --fps 60\n"
     "  gaitlift reconstruct tracks.csv --camera camera.yaml -o joints.csv --thigh 0.44 --shank 0.42\n"
     "  gaitlift synth walk.bvh --camera paper -o tracks.csv --truth truth.csv --noise-px 1\n"
     "  gaitlift eval truth.csv estimate.csv --json\n"
@@ -29,7 +30,7 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   app.require_subcommand(1);
   app.set_version_flag("--version", "gaitlift 0.1.0");
   const std::vector<Command> commands = {AddConvertCommand(app), AddReconstructCommand(app), AddRetargetCommand(app),
-                                         AddDiffCommand(app), AddSynthCommand(app), AddEvalCommand(app)};
+                                         AddDiffCommand(app), AddImportCommand(app), AddSynthCommand(app), AddEvalCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

@@ -1,6 +1,7 @@
 #include "solve_options.h"
 
 #include "gaitlift/core/text.h"
+#include "gaitlift/io/track_importers.h"
 #include "gaitlift/io/tracks_csv.h"
 
 namespace gaitlift::cli {
@@ -10,8 +11,37 @@ StatusOr<camera::CameraModel> LoadCamera(const std::string& path) {
   return camera::ReadCameraFile(path);
 }
 
+void AddImportOptions(CLI::App* sub, std::string* format, std::string* keypoints, std::string* joint_map, double* fps) {
+  const std::string g = "Tracker input";
+  sub->add_option("--format", *format, "auto, csv, openpose (JSON file or folder), deeplabcut (CSV), mediapipe (.pbtxt file or folder)")
+      ->capture_default_str()->group(g);
+  sub->add_option("--keypoints", *keypoints, "OpenPose keypoint order: auto, body25, body25b")->capture_default_str()->group(g);
+  sub->add_option("--joint-map", *joint_map, "Tracker names for joints, e.g. LHip=hip_l,LKnee=knee_l,LAnkle=ankle_l,...")->group(g);
+  sub->add_option("--fps", *fps, "Frame rate for inputs without times")->capture_default_str()->group(g);
+}
+
+StatusOr<Tracks2d> LoadTracks(const std::string& path, const std::string& format, const std::string& keypoints,
+                              const std::string& joint_map, double fps, int image_width, int image_height,
+                              std::vector<std::string>* warnings, std::string* format_used) {
+  io::TrackImportOptions o;
+  GAITLIFT_ASSIGN_OR_RETURN(o.format, io::ParseTrackFormat(format));
+  o.keypoints = keypoints;
+  o.joint_map = joint_map;
+  o.fps = fps;
+  o.image_width_px = image_width;
+  o.image_height_px = image_height;
+  io::TrackFormat used = io::TrackFormat::kCsv;
+  auto t = io::ReadTracks(path, o, warnings, &used);
+  if (format_used) *format_used = io::TrackFormatName(used);
+  return t;
+}
+
 void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
-  sub->add_option("tracks", a->tracks, "Tracks CSV (frame,time,LHip_x,LHip_y,LHip_conf,...)")->required();
+  sub->add_option("tracks", a->tracks,
+                  "Tracks: CSV (frame,time,LHip_x,LHip_y,LHip_conf,...), an OpenPose JSON folder, a DeepLabCut CSV "
+                  "or MediaPipe landmarks")
+      ->required();
+  AddImportOptions(sub, &a->format, &a->keypoints, &a->joint_map, &a->fps);
   sub->add_option("--camera", a->camera,
                   "Camera file (OpenCV YAML/JSON or Tsai form) or 'paper'; with extrinsics the output is in its "
                   "world frame")
@@ -67,7 +97,8 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   GAITLIFT_RETURN_IF_ERROR(a.options.Validate());
   GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera));
   std::vector<std::string> warnings;
-  GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, io::ReadTracksCsv(a.tracks, &warnings));
+  GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, LoadTracks(a.tracks, a.format, a.keypoints, a.joint_map, a.fps,
+                                                         cam.image_width_px, cam.image_height_px, &warnings, nullptr));
   auto joints = reconstruct::ReconstructLegs(tracks, cam, a.options, report);
   if (!joints.ok()) return joints.status().WithPrefix(a.tracks);
   if (!a.quiet) {

@@ -17,6 +17,8 @@ struct SolveArgs {
   double thigh_m = 0, shank_m = 0, height_m = 0;
   bool normalise = false;
   bool quiet = false;
+  std::string format = "auto", keypoints = "auto", joint_map;
+  double fps = 30.0;
   reconstruct::LegReconstructorOptions options;
 };
 
@@ -27,5 +29,12 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& args, std::ostream& out, std::
                                        reconstruct::ReconstructionReport* report);
 
 StatusOr<camera::CameraModel> LoadCamera(const std::string& path);
+
+// The tracker-format options (--format, --keypoints, --joint-map, --fps) and the reading.
+struct ImportArgs;
+void AddImportOptions(CLI::App* sub, std::string* format, std::string* keypoints, std::string* joint_map, double* fps);
+StatusOr<Tracks2d> LoadTracks(const std::string& path, const std::string& format, const std::string& keypoints,
+                              const std::string& joint_map, double fps, int image_width, int image_height,
+                              std::vector<std::string>* warnings, std::string* format_used);
 
 }  // namespace gaitlift::cli

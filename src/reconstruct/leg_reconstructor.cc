@@ -60,9 +60,14 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
     return InvalidArgument("tracks: need the hip, knee and ankle columns of at least one leg (LHip LKnee LAnkle or "
                            "RHip RKnee RAnkle)");
   }
-  auto both = [&](Joint l, Joint r) {
-    return (!in.legs[0] || tracks.has_joint[JointIndex(l)]) && (!in.legs[1] || tracks.has_joint[JointIndex(r)]);
+  auto observed = [&](Joint j) {
+    if (!tracks.has_joint[JointIndex(j)]) return false;
+    for (const auto& row : tracks.points) {
+      if (row[JointIndex(j)].valid()) return true;
+    }
+    return false;
   };
+  auto both = [&](Joint l, Joint r) { return (!in.legs[0] || observed(l)) && (!in.legs[1] || observed(r)); };
   in.toe = both(Joint::kLToe, Joint::kRToe);
   in.heel = both(Joint::kLHeel, Joint::kRHeel);
   const size_t n = tracks.num_frames();
