@@ -174,20 +174,30 @@ StatusOr<Tracks2d> ReadOpenPose(const std::string& path, const TrackImportOption
   bool increasing = numbers.size() > 0 && numbers[0] >= 0;
   for (size_t i = 1; i < numbers.size() && increasing; ++i) increasing = numbers[i] > numbers[i - 1];
   if (!increasing) std::iota(numbers.begin(), numbers.end(), 0LL);
-  // BODY_25 or BODY_25B: in BODY_25, keypoint 8 (MidHip) sits between 9 and 12 (the hips).
+  // BODY_25 or BODY_25B: read each way, the true order puts each hip above
+  // its knee above its ankle (image y down) in upright people, and the wrong
+  // one strings together wrists, eyes and feet.
   KeypointMap map = kBody25;
   std::string model = ToLower(o.keypoints);
   if (model == "auto") {
-    int votes25 = 0, votes25b = 0;
+    double ordered[2] = {0, 0};
+    const KeypointMap* maps[2] = {&kBody25, &kBody25B};
     for (const auto& people : frames) {
       for (const Person& p : people) {
-        auto at = [&](int i) { return Eigen::Vector2d(p.k[3 * i], p.k[3 * i + 1]); };
-        if (p.k[3 * 8 + 2] <= 0 || p.k[3 * 9 + 2] <= 0 || p.k[3 * 12 + 2] <= 0) continue;
-        const double span = (at(9) - at(12)).norm();
-        ((at(8) - 0.5 * (at(9) + at(12))).norm() < 0.35 * span + 3.0 ? votes25 : votes25b)++;
+        for (int m = 0; m < 2; ++m) {
+          for (int side = 0; side < 2; ++side) {
+            const LegJoints lj = LegOf(static_cast<Side>(side));
+            const int a = (*maps[m])[JointIndex(lj.hip)], k = (*maps[m])[JointIndex(lj.knee)], n = (*maps[m])[JointIndex(lj.ankle)];
+            if (p.k[3 * a + 2] <= 0 || p.k[3 * k + 2] <= 0 || p.k[3 * n + 2] <= 0) continue;
+            const double ya = p.k[3 * a + 1], yk = p.k[3 * k + 1], yn = p.k[3 * n + 1];
+            const double leg = std::abs(yn - ya) + 1e-9;
+            // Hip above knee above ankle, each step a real part of the leg.
+            if (yk - ya > 0.2 * leg && yn - yk > 0.2 * leg) ordered[m] += 1;
+          }
+        }
       }
     }
-    model = votes25b > votes25 ? "body25b" : "body25";
+    model = ordered[1] > ordered[0] ? "body25b" : "body25";
     if (warnings) warnings->push_back(path + ": OpenPose keypoints read as " + std::string(model == "body25" ? "BODY_25" : "BODY_25B") +
                                       " (give --keypoints body25|body25b to choose)");
   }

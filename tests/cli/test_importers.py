@@ -112,7 +112,7 @@ class Importers(CliTestCase):
         op = SHARED / "keypoints_2d" / "openpose_body25b_pose2sim_cam01"
         rc, out, err = run("import", op, "-o", self.dir / "op.csv", "--fps", "60")
         self.assertEqual(rc, 0, err)
-        self.assertIn("BODY_25B", err)
+        self.assertIn("read as BODY_25B (", err)
         rows = list(csv.DictReader(open(self.dir / "op.csv")))
         self.assertEqual(len(rows), 100)
         cam = self.write("cam.yaml", "image_width: 1080\nimage_height: 1920\n"
@@ -125,7 +125,7 @@ class Importers(CliTestCase):
         self.assertEqual(a.read_bytes(), b.read_bytes())
         rc, _, err = run("import", SHARED / "keypoints_2d" / "openpose_body25_single_image", "-o", self.dir / "one.csv")
         self.assertEqual(rc, 0, err)
-        self.assertIn("BODY_25", err)
+        self.assertIn("read as BODY_25 (", err)
         rc, _, err = run("import", SHARED / "keypoints_2d" / "mediapipe" / "pose_landmarks.pbtxt", "-o",
                          self.dir / "mp.csv", "--camera", "paper")
         self.assertEqual(rc, 0, err)
