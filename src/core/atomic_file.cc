@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -114,6 +115,14 @@ Status WriteFileAtomically(const std::string& path, std::string_view content) {
   return WriteFilesAtomically({PendingFile{path, std::string(content)}});
 }
 
+// Fault injection for the tests: GAITLIFT_TEST_PAUSE_BEFORE_RENAME_MS makes the
+// process wait with every temporary written and none renamed, so a test can
+// kill it exactly mid-write.
+void PauseForTests() {
+  const char* ms = std::getenv("GAITLIFT_TEST_PAUSE_BEFORE_RENAME_MS");
+  if (ms) ::usleep(static_cast<useconds_t>(std::atoi(ms)) * 1000u);
+}
+
 Status WriteFilesAtomically(const std::vector<PendingFile>& files) {
   std::vector<TempFile> temps;
   for (const PendingFile& f : files) {
@@ -124,6 +133,7 @@ Status WriteFilesAtomically(const std::vector<PendingFile>& files) {
     }
     temps.push_back(*t);
   }
+  PauseForTests();
   for (size_t i = 0; i < temps.size(); ++i) {
     Status s = Publish(temps[i]);
     if (!s.ok()) {
