@@ -182,6 +182,11 @@ StatusOr<CameraModel> ParseCamera(const std::string& text, const std::string& na
   } catch (const cv::Exception& e) {
     std::string what = e.err.empty() ? e.what() : e.err;
     return InvalidArgument(name + ": not valid OpenCV " + std::string(json ? "JSON" : "YAML") + ": " + what);
+  } catch (const std::exception& e) {
+    // OpenCV's parsers also throw standard exceptions on some malformed input (found by fuzzing).
+    return InvalidArgument(name + ": not valid OpenCV " + std::string(json ? "JSON" : "YAML") + ": " + e.what());
+  } catch (...) {
+    return InvalidArgument(name + ": not valid OpenCV " + std::string(json ? "JSON" : "YAML"));
   }
 }
 

@@ -118,6 +118,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadCamera{"image_width: 640\nimage_height: 480\nf_mm: 7\ndx_mm: 0\ndy_mm: 0.01\nu0_px: 1\nv0_px: 1\n", "dx_mm"},
         BadCamera{"image_width: 640\nimage_height: [\n", "not valid OpenCV YAML"}));
 
+// Found by fuzz_camera: OpenCV's YAML parser throws a non-cv::Exception that
+// used to escape ParseCamera (std::terminate). Repro in tests/fuzz/corpus/camera/.
+TEST(CameraFile, FuzzRegressionMalformedYamlIsAnError) {
+  const std::string text =
+      "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   "
+      "cols: 3\n   dt: d\n   :adta %YAML:1.0\n-[ 90--\nimage_width: 640\n0., 0., 320i.";
+  auto cam = ParseCamera(text, "fuzz.yaml", false);
+  ASSERT_FALSE(cam.ok());
+  EXPECT_THAT(cam.status().message(), HasSubstr("fuzz.yaml: not valid OpenCV YAML"));
+}
+
 TEST(CameraModel, ProjectionMatchesOpenCvWithDistortion) {
   auto cam = ParseCamera(kYaml, "cam.yaml", false);
   ASSERT_TRUE(cam.ok());
