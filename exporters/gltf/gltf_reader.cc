@@ -108,6 +108,10 @@ StatusOr<GltfClip> ReadGltfClip(const std::string& path) {
     while (p >= 0 && !joint_of_node.count(p)) p = parent[p];
     j.parent = p >= 0 ? joint_of_node[p] : -1;
     if (node.translation.size() == 3 && k > 0) j.rest_offset_m = {node.translation[0], node.translation[1], node.translation[2]};
+    if (node.rotation.size() == 4) {
+      const Eigen::Quaterniond q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+      if (q.norm() > 1e-6) j.rest_rotation = q.normalized();
+    }
     out.skeleton.joints.push_back(j);
   }
   // Animation channels.
@@ -156,7 +160,15 @@ StatusOr<GltfClip> ReadGltfClip(const std::string& path) {
     }
   }
   for (size_t j = 0; j < J; ++j) {
-    if (out.skeleton.IsLeaf(static_cast<int>(j))) out.skeleton.joints[j].end_offset_m = Eigen::Vector3d(0, 0.05, 0);
+    if (!out.skeleton.IsLeaf(static_cast<int>(j))) continue;
+    // A child node that is not a joint gives the tip; else a default.
+    out.skeleton.joints[j].end_offset_m = Eigen::Vector3d(0, 0.05, 0);
+    for (int c : m.nodes[order[j]].children) {
+      if (joint_of_node.count(c) || m.nodes[c].translation.size() != 3) continue;
+      const Eigen::Vector3d t(m.nodes[c].translation[0], m.nodes[c].translation[1], m.nodes[c].translation[2]);
+      if (t.norm() > 0) out.skeleton.joints[j].end_offset_m = t;
+      break;
+    }
   }
   return out;
 }

@@ -109,27 +109,45 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
   m.asset.generator = "gaitlift";
   BufferBuilder bb(&m);
 
-  // Joint nodes with rest translations; world rest positions for the skin.
+  // Joint nodes with rest translations and rotations; the rest pose binds the skin.
+  std::vector<Eigen::Isometry3d> rest;
+  anim::RestWorldTransforms(sk, &rest);
   std::vector<Eigen::Vector3d> rest_world(J);
   for (size_t j = 0; j < J; ++j) {
     tinygltf::Node node;
     node.name = sk.joints[j].name;
     const Eigen::Vector3d t = sk.joints[j].rest_offset_m + (j == 0 ? clip.root_translation_m[0] : Eigen::Vector3d::Zero());
     node.translation = {t.x(), t.y(), t.z()};
-    const int p = sk.joints[j].parent;
-    rest_world[j] = sk.joints[j].rest_offset_m + (p >= 0 ? rest_world[p] : Eigen::Vector3d::Zero());
+    const Eigen::Quaterniond& q = sk.joints[j].rest_rotation;
+    if (!q.isApprox(Eigen::Quaterniond::Identity(), 1e-12)) {
+      const Eigen::Quaterniond u = q.normalized();
+      node.rotation = {u.x(), u.y(), u.z(), u.w()};
+    }
+    rest_world[j] = rest[j].translation();
     m.nodes.push_back(node);
   }
   for (size_t j = 1; j < J; ++j) m.nodes[sk.joints[j].parent].children.push_back(static_cast<int>(j));
+  // Leaf tips as plain child nodes (not joints, not animated): the bone's end for viewers and for read-back.
+  for (size_t j = 0; j < J; ++j) {
+    if (!sk.IsLeaf(static_cast<int>(j))) continue;
+    tinygltf::Node tip;
+    tip.name = sk.joints[j].name + "_end";
+    const Eigen::Vector3d& e = sk.joints[j].end_offset_m;
+    tip.translation = {e.x(), e.y(), e.z()};
+    m.nodes.push_back(tip);
+    m.nodes[j].children.push_back(static_cast<int>(m.nodes.size()) - 1);
+  }
 
-  // Skin: inverse bind matrices of the rest pose (pure translations).
+  // Skin: inverse bind matrices of the rest pose, computed in double,
+  // column-major, the fourth row written exactly 0 0 0 1.
   std::vector<float> ibm(16 * J, 0.0f);
   for (size_t j = 0; j < J; ++j) {
+    const Eigen::Matrix4d inv = rest[j].inverse().matrix();
     float* M = &ibm[16 * j];
-    M[0] = M[5] = M[10] = M[15] = 1.0f;
-    M[12] = static_cast<float>(-rest_world[j].x());
-    M[13] = static_cast<float>(-rest_world[j].y());
-    M[14] = static_cast<float>(-rest_world[j].z());
+    for (int c = 0; c < 4; ++c) {
+      for (int r = 0; r < 3; ++r) M[4 * c + r] = static_cast<float>(inv(r, c));
+      M[4 * c + 3] = c == 3 ? 1.0f : 0.0f;
+    }
   }
   tinygltf::Skin skin;
   skin.name = "avatar";
@@ -153,7 +171,8 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
       const Eigen::Vector3d& end = sk.joints[j].end_offset_m;
       const double w = std::clamp(0.3 * end.norm(), 0.02, 0.09);
       // A tip that points down (a toe reaching the floor) sits on it: its box is raised by its half width.
-      AddBox(rest_world[j], rest_world[j] + end, w, static_cast<int>(j), &mesh, end.y() < 0 ? w : 0.0);
+      const Eigen::Vector3d tip = rest[j] * end;
+      AddBox(rest_world[j], tip, w, static_cast<int>(j), &mesh, (tip - rest_world[j]).y() < 0 ? w : 0.0);
     }
     (void)leg;
     std::vector<double> mn(3, INFINITY), mx(3, -INFINITY);

@@ -36,7 +36,8 @@ Status Skeleton::Validate() const {
     if (!names.insert(j.name).second) return InvalidArgument("skeleton: joint name '" + j.name + "' is used twice");
     if ((i == 0) != (j.parent < 0)) return InvalidArgument("skeleton: joint 0 must be the only root");
     if (j.parent >= static_cast<int>(i)) return InvalidArgument("skeleton: joint '" + j.name + "' comes before its parent");
-    if (!j.rest_offset_m.allFinite() || !j.end_offset_m.allFinite()) {
+    if (!j.rest_offset_m.allFinite() || !j.end_offset_m.allFinite() || !j.rest_rotation.coeffs().allFinite() ||
+        std::abs(j.rest_rotation.norm() - 1.0) > 1e-6) {
       return InvalidArgument("skeleton: joint '" + j.name + "' has a non-finite offset");
     }
   }
@@ -62,6 +63,17 @@ Status AnimationClip::Validate(const Skeleton& skeleton) const {
     }
   }
   return Status::Ok();
+}
+
+void RestWorldTransforms(const Skeleton& skeleton, std::vector<Eigen::Isometry3d>* out) {
+  out->resize(skeleton.joints.size());
+  for (size_t j = 0; j < skeleton.joints.size(); ++j) {
+    Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
+    local.linear() = skeleton.joints[j].rest_rotation.normalized().toRotationMatrix();
+    local.translation() = skeleton.joints[j].rest_offset_m;
+    const int p = skeleton.joints[j].parent;
+    (*out)[j] = p < 0 ? local : (*out)[p] * local;
+  }
 }
 
 void WorldTransforms(const Skeleton& skeleton, const AnimationClip& clip, size_t frame,

@@ -1,8 +1,11 @@
 #include "export_options.h"
 
+#include <filesystem>
+
 #include "gaitlift/core/text.h"
 #include "gaitlift/exporters/bvh_exporter.h"
 #include "gaitlift/exporters/gltf_exporter.h"
+#include "gaitlift/io/skeleton_loader.h"
 #include "gaitlift/io/tracks_csv.h"
 #include "gaitlift/retarget/retargeter.h"
 
@@ -12,9 +15,12 @@ void AddExportOptions(CLI::App* sub, ExportArgs* a) {
   sub->add_option("-o,--output", a->outputs, "Clip to write: .bvh, .glb or .gltf (+.bin); repeat for several")
       ->required();
   sub->add_option("--joints-out", a->joints_out, "Also write the joints of the exported skeleton (joints CSV)");
-  sub->add_option("--skeleton", a->skeleton, "Avatar joint names: mixamo (Hips, LeftUpLeg, ...), mixamorig "
-                                             "(mixamorig:Hips; '_' in BVH) or cmu (root, lfemur, ...)")
+  sub->add_option("--skeleton", a->skeleton, "The avatar: a preset of gaitlift's own biped by joint names, mixamo "
+                                             "(Hips, LeftUpLeg, ...), mixamorig (mixamorig:Hips; '_' in BVH) or cmu (root, "
+                                             "lfemur, ...); or a rig file (.glb .gltf .bvh .fbx .dae) to drive")
       ->capture_default_str();
+  sub->add_option("--skeleton-map", a->skeleton_map, "Rig file: its joints for LHip,LKnee,LAnkle,LToe,RHip,... when "
+                                                     "the names are not known, e.g. LHip=thigh_l,LKnee=calf_l");
   sub->add_option("--bvh-units", a->bvh_units, "BVH units: m (Blender's default scale) or cm")
       ->check(CLI::IsMember({"m", "cm"}))
       ->capture_default_str();
@@ -38,15 +44,83 @@ Status CheckExportPaths(const ExportArgs& a, const std::vector<std::string>& inp
   }
   if (!a.joints_out.empty()) GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(a.joints_out, seen, "--joints-out"));
   if (a.skeleton != "mixamo" && a.skeleton != "mixamorig" && a.skeleton != "cmu") {
-    return InvalidArgument("--skeleton: '" + a.skeleton +
-                           "' is not a preset (mixamo, mixamorig, cmu); retargeting onto skeleton files is not "
-                           "available yet");
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(a.skeleton, ec)) {
+      return InvalidArgument("--skeleton: '" + a.skeleton + "' is neither a preset (mixamo, mixamorig, cmu) nor a rig file");
+    }
   }
   return Status::Ok();
 }
 
+namespace {
+
+// Writes every output of a retargeted clip on `skeleton`.
+StatusOr<std::vector<PendingFile>> Write(const anim::Skeleton& skeleton, const anim::AnimationClip& clip,
+                                         const ExportArgs& a) {
+  std::vector<PendingFile> files;
+  for (const std::string& o : a.outputs) {
+    if (EndsWith(ToLower(o), ".bvh")) {
+      exporters::BvhExportOptions bo;
+      bo.units_per_metre = a.bvh_units == "cm" ? 100.0 : 1.0;
+      bo.rotation_order = a.bvh_order;
+      GAITLIFT_ASSIGN_OR_RETURN(std::string text, exporters::FormatBvh(skeleton, clip, bo));
+      files.push_back({o, text});
+    } else {
+      exporters::GltfExportOptions go;
+      go.mannequin = !a.no_mesh;
+      GAITLIFT_ASSIGN_OR_RETURN(std::vector<PendingFile> g, exporters::FormatGltf(skeleton, clip, o, go));
+      files.insert(files.end(), g.begin(), g.end());
+    }
+  }
+  return files;
+}
+
+// The joints CSV of a rig's hip, knee, ankle and toe joints.
+JointTrajectories3d RigJoints(const anim::Skeleton& sk, const retarget::RigMap& m, const anim::AnimationClip& clip,
+                              const JointTrajectories3d& like) {
+  JointTrajectories3d out;
+  out.Resize(clip.num_frames());
+  std::vector<Eigen::Isometry3d> w;
+  for (size_t f = 0; f < clip.num_frames(); ++f) {
+    out.frames[f] = like.frames[f];
+    out.times_s[f] = like.times_s[f];
+    anim::WorldTransforms(sk, clip, f, &w);
+    for (int s = 0; s < 2; ++s) {
+      const LegJoints lj = LegOf(static_cast<Side>(s));
+      out.has_joint[JointIndex(lj.hip)] = out.has_joint[JointIndex(lj.knee)] = out.has_joint[JointIndex(lj.ankle)] = true;
+      out.at(f, lj.hip) = w[m.up_leg[s]].translation();
+      out.at(f, lj.knee) = w[m.leg[s]].translation();
+      out.at(f, lj.ankle) = m.foot[s] >= 0 ? Eigen::Vector3d(w[m.foot[s]].translation())
+                                           : Eigen::Vector3d(w[m.leg[s]] * sk.joints[m.leg[s]].end_offset_m);
+      if (m.toe[s] >= 0) {
+        out.has_joint[JointIndex(lj.toe)] = true;
+        out.at(f, lj.toe) = w[m.toe[s]].translation();
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 StatusOr<std::vector<PendingFile>> BuildExports(const JointTrajectories3d& joints, const ExportArgs& a,
                                                 std::ostream& out, bool quiet) {
+  if (a.skeleton != "mixamo" && a.skeleton != "mixamorig" && a.skeleton != "cmu") {
+    GAITLIFT_ASSIGN_OR_RETURN(anim::Skeleton rig, io::LoadSkeleton(a.skeleton));
+    auto map = retarget::MapRig(rig, a.skeleton_map);
+    if (!map.ok()) return map.status().WithPrefix(a.skeleton);
+    retarget::RetargetReport rr;
+    GAITLIFT_ASSIGN_OR_RETURN(anim::AnimationClip clip, retarget::RetargetToRig(joints, rig, *map, &rr));
+    GAITLIFT_ASSIGN_OR_RETURN(std::vector<PendingFile> files, Write(rig, clip, a));
+    if (!a.joints_out.empty()) files.push_back({a.joints_out, io::FormatJointsCsv(RigJoints(rig, *map, clip, joints))});
+    if (!quiet) {
+      out << "retarget: " << clip.num_frames() << " frames onto the " << rig.joints.size() << "-joint rig " << a.skeleton
+          << " (thighs " << rig.joints[map->up_leg[0]].name << "/" << rig.joints[map->up_leg[1]].name << ", shanks "
+          << rig.joints[map->leg[0]].name << "/" << rig.joints[map->leg[1]].name << ", pelvis "
+          << rig.joints[map->pelvis].name << ")\n";
+    }
+    return files;
+  }
   GAITLIFT_ASSIGN_OR_RETURN(retarget::NamePreset preset, retarget::ParseNamePreset(a.skeleton));
   GAITLIFT_ASSIGN_OR_RETURN(retarget::BodyDimensions body, retarget::MeasureBody(joints));
   const retarget::Avatar avatar = retarget::MakeDefaultAvatar(body, preset);
@@ -54,21 +128,7 @@ StatusOr<std::vector<PendingFile>> BuildExports(const JointTrajectories3d& joint
   ro.arm_swing = a.arm_swing;
   retarget::RetargetReport rr;
   GAITLIFT_ASSIGN_OR_RETURN(anim::AnimationClip clip, retarget::RetargetToAvatar(joints, avatar, ro, &rr));
-  std::vector<PendingFile> files;
-  for (const std::string& o : a.outputs) {
-    if (EndsWith(ToLower(o), ".bvh")) {
-      exporters::BvhExportOptions bo;
-      bo.units_per_metre = a.bvh_units == "cm" ? 100.0 : 1.0;
-      bo.rotation_order = a.bvh_order;
-      GAITLIFT_ASSIGN_OR_RETURN(std::string text, exporters::FormatBvh(avatar.skeleton, clip, bo));
-      files.push_back({o, text});
-    } else {
-      exporters::GltfExportOptions go;
-      go.mannequin = !a.no_mesh;
-      GAITLIFT_ASSIGN_OR_RETURN(std::vector<PendingFile> g, exporters::FormatGltf(avatar.skeleton, clip, o, go));
-      files.insert(files.end(), g.begin(), g.end());
-    }
-  }
+  GAITLIFT_ASSIGN_OR_RETURN(std::vector<PendingFile> files, Write(avatar.skeleton, clip, a));
   if (!a.joints_out.empty()) {
     files.push_back({a.joints_out, io::FormatJointsCsv(retarget::AvatarJoints(avatar, clip, joints))});
   }

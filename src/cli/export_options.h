@@ -14,7 +14,8 @@ namespace gaitlift::cli {
 struct ExportArgs {
   std::vector<std::string> outputs;  // .bvh, .glb, .gltf
   std::string joints_out;
-  std::string skeleton = "mixamo";
+  std::string skeleton = "mixamo";  // A preset, or a rig file (.glb, .gltf, .bvh, .fbx, .dae).
+  std::string skeleton_map;
   std::string bvh_units = "m";
   std::string bvh_order = "ZXY";
   bool arm_swing = false;

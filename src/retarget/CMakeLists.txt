@@ -1,3 +1,3 @@
 gaitlift_add_library(NAME gaitlift_retarget
-  SRCS avatar.cc retargeter.cc
+  SRCS avatar.cc retargeter.cc rig_retarget.cc
   PUBLIC_LINK_LIBS gaitlift::core gaitlift::anim)

@@ -14,7 +14,7 @@ import unittest
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "cli"))
 sys.path.insert(0, str(HERE))
-from cli_support import MOCAP, run  # noqa: E402
+from cli_support import MOCAP, SHARED, run  # noqa: E402
 import compare_blender  # noqa: E402
 
 SOURCE = pathlib.Path(os.environ.get("GAITLIFT_SOURCE_DIR", HERE.parent.parent))
@@ -22,6 +22,7 @@ BLENDER = os.environ.get("BLENDER", "blender")
 NODE = os.environ.get("NODE", "node")
 ASSIMP = os.environ.get("ASSIMP", "assimp")
 NODE_DIR = HERE / "node"
+SHARED_GLTF = SHARED / "gltf"
 
 
 def blender_env():
@@ -126,6 +127,36 @@ class Importers(unittest.TestCase):
             ang = math.degrees(math.atan2(fx * walk[1] - fy * walk[0], fx * walk[0] + fy * walk[1]))
             worst = max(worst, abs(ang))
         self.assertLess(worst, 10.0, f"forward axis up to {worst:.1f} deg from the walking direction")
+
+    def test_rigs_keep_the_knee_flexion_within_2_degrees(self):
+        # Retargeted onto RobotExpressive.glb (three.js's robot) and onto a CMU skeleton (a cgspeed BVH), the
+        # knee angle that Blender reports from the written BVH follows the source's.
+        def angle(h, k, a):
+            u = [k[i] - h[i] for i in range(3)]
+            v = [a[i] - k[i] for i in range(3)]
+            c = sum(x * y for x, y in zip(u, v)) / math.hypot(*u) / math.hypot(*v)
+            return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+
+        src = self.joints
+        rigs = {"robot": (SHARED_GLTF / "RobotExpressive.glb", ("UpperLegL", "LowerLegL", None), ("UpperLegR", "LowerLegR", None)),
+                "cmu": (MOCAP / "cmu_cgspeedmax_131_01.bvh", ("LeftHip", "LeftKnee", "LeftAnkle"),
+                        ("RightHip", "RightKnee", "RightAnkle"))}
+        for name, (rig, left, right) in rigs.items():
+            out_bvh, out_glb = self.dir / f"{name}.bvh", self.dir / f"{name}.glb"
+            rc, _, err = run("retarget", self.dir / "joints.csv", "-o", out_bvh, "-o", out_glb, "--skeleton", rig, "-q")
+            self.assertEqual(rc, 0, err)
+            p = subprocess.run([NODE, str(NODE_DIR / "validate_gltf.mjs"), str(out_glb)], capture_output=True, text=True)
+            self.assertEqual(p.returncode, 0, p.stdout)
+            dump = blender_dump(out_bvh, self.dir / f"{name}.json")
+            b, tails = dump["bones"], dump["leaf_tails"]
+            worst = 0.0
+            for i, row in enumerate(src):
+                for side, (hip, knee, ankle) in (("L", left), ("R", right)):
+                    P = lambda j: [float(row[f"{side}{j}_{c}"]) for c in "xyz"]
+                    ref = angle(P("Hip"), P("Knee"), P("Ankle"))
+                    a = b[ankle][i] if ankle else tails[knee][i]
+                    worst = max(worst, abs(angle(b[hip][i], b[knee][i], a) - ref))
+            self.assertLess(worst, 2.0, f"{name}: knee flexion differs by up to {worst:.3f} deg")
 
     def test_gltf_validator_reports_no_errors_or_warnings(self):
         files = [self.dir / f for f in ("walk.glb", "walk.gltf", "walk_mixamorig.glb", "walk_rig.glb")]

@@ -21,6 +21,10 @@ struct SkeletonJoint {
   int parent = -1;                                  // -1 for the root (joint 0 only).
   Eigen::Vector3d rest_offset_m = Eigen::Vector3d::Zero();  // From the parent, parent axes.
   Eigen::Vector3d end_offset_m = Eigen::Vector3d::Zero();   // Leaf tip (BVH End Site), if a leaf.
+  // Rest (bind) rotation in the parent frame: identity for gaitlift's own
+  // avatar, whatever a loaded rig has. Clip rotations are full local
+  // rotations (they include it); it only shapes the glTF bind pose.
+  Eigen::Quaterniond rest_rotation = Eigen::Quaterniond::Identity();
 };
 
 // Rules (Validate): at least one joint; joint 0 is the only root; parents
@@ -43,6 +47,9 @@ struct AnimationClip {
   size_t num_frames() const { return root_translation_m.size(); }
   Status Validate(const Skeleton& skeleton) const;
 };
+
+// World transforms of every joint in the rest pose (offsets and rest rotations).
+void RestWorldTransforms(const Skeleton& skeleton, std::vector<Eigen::Isometry3d>* world_from_joint);
 
 // World transforms of every joint at a frame.
 void WorldTransforms(const Skeleton& skeleton, const AnimationClip& clip, size_t frame,

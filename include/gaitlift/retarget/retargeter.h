@@ -65,3 +65,29 @@ StatusOr<anim::AnimationClip> RetargetToAvatar(const JointTrajectories3d& joints
 JointTrajectories3d AvatarJoints(const Avatar& avatar, const anim::AnimationClip& clip, const JointTrajectories3d& like);
 
 }  // namespace gaitlift::retarget
+
+namespace gaitlift::retarget {
+
+// The joints of a loaded rig that retargeting drives, found by name: the
+// thigh, shank and foot (or, where the rig's foot is no child of the shank
+// as in IK rigs, the shank's tip) and toe of each side; the pelvis is the
+// thighs' common parent. Names of Mixamo (with or without "mixamorig:"),
+// CMU BVH and ASF, Reallusion CC, Bandai-Namco, RobotExpressive and
+// CesiumMan are known; `joint_map` ("LHip=thigh_l,LKnee=calf_l,LAnkle=foot_l,...")
+// overrides them.
+struct RigMap {
+  int pelvis = -1;
+  int up_leg[2] = {-1, -1}, leg[2] = {-1, -1};
+  int foot[2] = {-1, -1};  // -1: the shank's tip is the ankle.
+  int toe[2] = {-1, -1};   // Optional.
+};
+StatusOr<RigMap> MapRig(const anim::Skeleton& rig, const std::string& joint_map);
+
+// Drives the rig's legs so that its thigh, shank and foot point where the
+// subject's do (so joint angles are kept), its pelvis turns with the
+// subject's, and its root moves with the mid-hip scaled by leg length; every
+// other joint keeps its rest pose relative to its parent.
+StatusOr<anim::AnimationClip> RetargetToRig(const JointTrajectories3d& joints, const anim::Skeleton& rig,
+                                            const RigMap& map, RetargetReport* report);
+
+}  // namespace gaitlift::retarget
