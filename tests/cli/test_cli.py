@@ -139,6 +139,47 @@ class Synth(CliTestCase):
                             ["--units"], [out])
 
 
+class TracksInput(CliTestCase):
+    """Bad tracks CSVs through reconstruct and convert: exit 2, one line, no output."""
+
+    HEAD = "frame,time,LHip_x,LHip_y,LKnee_x,LKnee_y,LAnkle_x,LAnkle_y\n"
+
+    def rows(self, n=6, **edit):
+        out = []
+        for f in range(n):
+            out.append(f"{f},{f / 30},{300 + f},{200},{305 + f},{260},{302 + f},{320}")
+        return out
+
+    def case(self, text, expect):
+        bad = self.write("bad.csv", text)
+        for cmd in (["reconstruct", bad, "--camera", "paper", "-o", self.dir / "j.csv"],
+                    ["convert", bad, "--camera", "paper", "-o", self.dir / "w.bvh", "-o", self.dir / "w.glb"]):
+            self.assertBadInput(cmd, ["bad.csv"] + expect, [self.dir / "j.csv", self.dir / "w.bvh", self.dir / "w.glb"])
+
+    def test_bad_tracks(self):
+        r = self.rows()
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0666,inf,200,307,260,304,320"] + r[3:]) + "\n", ["line 4", "not finite"])
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0666,abc,200,307,260,304,320"] + r[3:]) + "\n", ["line 4", "LHip_x", "not a number"])
+        self.case(self.HEAD + "\n".join(r[:3] + [r[1]] + r[4:]) + "\n", ["line 5", "frame 1 does not follow frame 2"])
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0333,302,200,307,260,304,320"] + r[3:]) + "\n", ["time", "does not increase"])
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0666,302,200,307"] + r[3:]) + "\n", ["line 4", "expected 8"])
+        self.case(self.HEAD.replace("LKnee_x", "LHip_x") + "\n".join(r) + "\n", ["appears twice"])
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0,066,302,200,307,260,304,320"] + r[3:]) + "\n", ["comma decimal"])
+        self.case("frame,time,LHip_x,LHip_y\n" + "\n".join(f"{f},{f / 30},1,2" for f in range(6)) + "\n", ["hip, knee and ankle"])
+        self.case(self.HEAD + "\n".join(r[:3]) + "\n", ["at least 4"])
+        self.case("", ["empty"])
+
+    def test_missing_points_are_not_errors_and_bom_crlf_are_accepted(self):
+        r = self.rows(40)
+        text = "\ufeff" + self.HEAD.replace("\n", "\r\n") + "\r\n".join(r[:5] + ["5,0.1666,,,nan,nan,310,320"] + r[6:]) + "\r\n"
+        good = self.write("good.csv", text)
+        rc, out, err = run("reconstruct", good, "--camera", "paper", "-o", self.dir / "j.csv", "--thigh", "0.4", "--shank", "0.4")
+        self.assertEqual(rc, 0, err)
+        rows = list(csv.DictReader((self.dir / "j.csv").open()))
+        self.assertIn("LHip", rows[5]["filled"])
+        self.assertIn("LKnee", rows[5]["filled"])
+
+
 class Eval(CliTestCase):
     def make_truth(self):
         truth = self.dir / "truth.csv"
