@@ -158,7 +158,8 @@ StatusOr<Tracks2d> ReadOpenPose(const std::string& path, const TrackImportOption
         if (!v.is_number()) return InvalidArgument(f.string() + ": people[" + std::to_string(i) + "].pose_keypoints_2d: expected numbers");
         p.k.push_back(v.get<double>());
       }
-      if (p.k.size() % 3 != 0 || (p.k.size() != 75 && p.k.size() != 54)) {
+      // 25 keypoints only: a COCO-18 list (54 values) would be read past its end (found by fuzz_openpose).
+      if (p.k.size() != 75) {
         return InvalidArgument(f.string() + ": people[" + std::to_string(i) + "].pose_keypoints_2d has " +
                                std::to_string(p.k.size()) + " values; expected 75 (BODY_25 or BODY_25B, x y c each)");
       }

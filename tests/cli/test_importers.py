@@ -142,6 +142,9 @@ class Importers(CliTestCase):
         folder.mkdir()
         (folder / "f_000.json").write_text('{"people": [{"pose_keypoints_2d": [1, 2, 3]}]}')
         self.assertBadInput(["import", folder, "-o", out], ["f_000.json", "has 3 values; expected 75"], [out])
+        # Fuzz regression (tests/fuzz/corpus/openpose/regression_54_values.json): 18 keypoints were read past the end.
+        (folder / "f_000.json").write_text(json.dumps({"people": [{"pose_keypoints_2d": [1.0] * 54}]}))
+        self.assertBadInput(["import", folder, "-o", out], ["f_000.json", "has 54 values; expected 75"], [out])
         (folder / "f_000.json").write_text('{"people": [}')
         self.assertBadInput(["import", folder, "-o", out], ["f_000.json", "not valid JSON"], [out])
         dlc = SHARED / "keypoints_2d" / "deeplabcut" / "vid1_camera-1DLC_resnet50_TESTNov4shuffle1_10filtered.csv"
