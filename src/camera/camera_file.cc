@@ -169,7 +169,22 @@ StatusOr<CameraModel> FromNodes(const cv::FileNode& root) {
 StatusOr<CameraModel> ParseCamera(const std::string& text, const std::string& name, bool json) {
   if (Trim(text).empty()) return InvalidArgument(name + ": file is empty; expected OpenCV YAML or JSON camera parameters");
   std::string body = HasUtf8Bom(text) ? text.substr(3) : text;
-  if (!json && body.rfind("%YAML", 0) != 0) body = "%YAML:1.0\n" + body;
+  // OpenCV 4.6's YAML parser loops forever on some malformed input (found by
+  // fuzz_camera: a '%' directive after the first line, binary bytes); refuse those first.
+  for (size_t i = 0; i < body.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(body[i]);
+    if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7f) {
+      return InvalidArgument(name + ": byte " + std::to_string(i) + " is a control character; expected a text file (OpenCV " +
+                             (json ? "JSON" : "YAML") + ")");
+    }
+    if (c == '%' && i > 0 && (body[i - 1] == '\n' || body[i - 1] == '\r' || body[i - 1] == '-')) {
+      return InvalidArgument(name + ": a '%' directive after the first line; expected one %YAML:1.0 header at the top");
+    }
+  }
+  if (!json && body.rfind("%YAML", 0) != 0) {
+    if (body.find('%') == 0) return InvalidArgument(name + ": line 1: expected the header %YAML:1.0");
+    body = "%YAML:1.0\n" + body;
+  }
   try {
     cv::FileStorage fs(body, cv::FileStorage::READ | cv::FileStorage::MEMORY |
                                  (json ? cv::FileStorage::FORMAT_JSON : cv::FileStorage::FORMAT_YAML));

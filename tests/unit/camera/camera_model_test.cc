@@ -129,6 +129,19 @@ TEST(CameraFile, FuzzRegressionMalformedYamlIsAnError) {
   EXPECT_THAT(cam.status().message(), HasSubstr("fuzz.yaml: not valid OpenCV YAML"));
 }
 
+// Found by fuzz_camera: inputs on which OpenCV 4.6's YAML parser never returns.
+// Repros in tests/fuzz/corpus/camera/regression_hang_*.yaml.
+TEST(CameraFile, FuzzRegressionInputsThatHangOpenCvAreRefused) {
+  auto a = ParseCamera("%YAML:1.0\n---%YAML:1.0\n--\n-\nimag", "a.yaml", false);
+  ASSERT_FALSE(a.ok());
+  EXPECT_THAT(a.status().message(), HasSubstr("directive after the first line"));
+  auto b = ParseCamera(std::string("%Y\xff\xff-w: 3\n   dt: d\n", 18), "b.yaml", false);
+  ASSERT_FALSE(b.ok());
+  auto c = ParseCamera(std::string("image_width: 640\n\x01", 18), "c.yaml", false);
+  ASSERT_FALSE(c.ok());
+  EXPECT_THAT(c.status().message(), HasSubstr("control character"));
+}
+
 TEST(CameraModel, ProjectionMatchesOpenCvWithDistortion) {
   auto cam = ParseCamera(kYaml, "cam.yaml", false);
   ASSERT_TRUE(cam.ok());
