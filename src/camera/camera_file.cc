@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#include <nlohmann/json.hpp>
 
 #include "gaitlift/camera/camera_model.h"
 #include "gaitlift/core/text.h"
@@ -181,9 +182,24 @@ StatusOr<CameraModel> ParseCamera(const std::string& text, const std::string& na
       return InvalidArgument(name + ": a '%' directive after the first line; expected one %YAML:1.0 header at the top");
     }
   }
+  // OpenCV's JSON parser can also loop forever on malformed text: only valid JSON reaches it.
+  if (json && !nlohmann::json::accept(body)) {
+    return InvalidArgument(name + ": not valid OpenCV JSON: the text is not JSON (check braces, commas and quotes)");
+  }
   if (!json && body.rfind("%YAML", 0) != 0) {
     if (body.find('%') == 0) return InvalidArgument(name + ": line 1: expected the header %YAML:1.0");
     body = "%YAML:1.0\n" + body;
+  }
+  if (!json) {
+    // One header, "%YAML:1.x" or "%YAML 1.x", alone on the first line.
+    const size_t eol = body.find_first_of("\r\n");
+    const std::string_view head = Trim(std::string_view(body).substr(0, eol));
+    const bool header_ok = head.size() >= 9 && (head[5] == ':' || head[5] == ' ') && head.substr(6, 2) == "1." &&
+                           head.substr(8).find_first_not_of("0123456789") == std::string_view::npos;
+    if (!header_ok) return InvalidArgument(name + ": line 1: '" + std::string(head) + "' is not a %YAML:1.0 header");
+    if (body.find("%YAML", 1) != std::string::npos) {
+      return InvalidArgument(name + ": a second %YAML header; expected one, on the first line");
+    }
   }
   try {
     cv::FileStorage fs(body, cv::FileStorage::READ | cv::FileStorage::MEMORY |

@@ -126,7 +126,7 @@ TEST(CameraFile, FuzzRegressionMalformedYamlIsAnError) {
       "cols: 3\n   dt: d\n   :adta %YAML:1.0\n-[ 90--\nimage_width: 640\n0., 0., 320i.";
   auto cam = ParseCamera(text, "fuzz.yaml", false);
   ASSERT_FALSE(cam.ok());
-  EXPECT_THAT(cam.status().message(), HasSubstr("fuzz.yaml: not valid OpenCV YAML"));
+  EXPECT_THAT(cam.status().message(), HasSubstr("fuzz.yaml: "));  // Refused, with the file named.
 }
 
 // Found by fuzz_camera: inputs on which OpenCV 4.6's YAML parser never returns.
