@@ -160,7 +160,6 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
   std::vector<int> scene_nodes = {0};
   if (options.mannequin) {
     Mesh mesh;
-    const double leg = (rest_world[0] - rest_world.back()).norm() + 1e-9;
     for (size_t j = 1; j < J; ++j) {
       const int p = sk.joints[j].parent;
       const double len = sk.joints[j].rest_offset_m.norm();
@@ -174,7 +173,6 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
       const Eigen::Vector3d tip = rest[j] * end;
       AddBox(rest_world[j], tip, w, static_cast<int>(j), &mesh, (tip - rest_world[j]).y() < 0 ? w : 0.0);
     }
-    (void)leg;
     std::vector<double> mn(3, INFINITY), mx(3, -INFINITY);
     for (size_t i = 0; i < mesh.positions.size(); ++i) {
       mn[i % 3] = std::min(mn[i % 3], static_cast<double>(mesh.positions[i]));

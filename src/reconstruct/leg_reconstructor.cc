@@ -12,7 +12,6 @@ namespace gaitlift::reconstruct {
 namespace {
 constexpr double kThighPerHeight = 0.245, kShankPerHeight = 0.246;  // Winter 2009, Fig. 4.1.
 constexpr double kAnkleHeightPerLeg = 0.039 / 0.491;
-constexpr long long kMaxGapFrames = 100000;
 }  // namespace
 
 Status LegReconstructorOptions::Validate() const {
@@ -77,7 +76,6 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
                            " to " + std::to_string(tracks.frames.back()) + " in " + std::to_string(n) +
                            " rows); write a row for every frame, with empty cells where a joint is not seen");
   }
-  (void)kMaxGapFrames;
   // Frame rate from the times, else 30 fps.
   std::vector<double> dts;
   for (size_t f = 1; f < n; ++f) {

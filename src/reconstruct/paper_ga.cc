@@ -266,7 +266,6 @@ void Polish(const GaProblem& p, const GaOptions& o, GaResult* r) {
   if (!NormalFromAngles(s[b][0], s[b][1], &n)) return;
   std::vector<std::vector<double>> K = PlaneDepths(p, n, D);
   if (p.known_first_link > 0) {
-    const Terms t = ErrorTerms(GaProblem{p.rays, 0.0}, K, n);
     double sum = 0;
     int cnt = 0;
     for (size_t fr = 0; fr < p.rays.size(); ++fr) {
@@ -275,7 +274,6 @@ void Polish(const GaProblem& p, const GaOptions& o, GaResult* r) {
         ++cnt;
       }
     }
-    (void)t;
     if (cnt && sum > 0) {
       D *= p.known_first_link / (sum / cnt);
       K = PlaneDepths(p, n, D);

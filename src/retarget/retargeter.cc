@@ -41,6 +41,21 @@ Eigen::Matrix3d AimDown(const Eigen::Vector3d& dir, const Eigen::Vector3d& hinge
 
 }  // namespace
 
+double ClipFrameTime(const JointTrajectories3d& t, std::vector<std::string>* warnings) {
+  std::vector<double> dts;
+  for (size_t f = 1; f < t.num_frames(); ++f) {
+    if (std::isfinite(t.times_s[f]) && std::isfinite(t.times_s[f - 1])) {
+      dts.push_back((t.times_s[f] - t.times_s[f - 1]) / static_cast<double>(t.frames[f] - t.frames[f - 1]));
+    }
+  }
+  if (dts.empty()) {
+    if (warnings) warnings->push_back("joints have no times: 30 frames/s assumed");
+    return 1.0 / 30.0;
+  }
+  std::nth_element(dts.begin(), dts.begin() + static_cast<long>(dts.size() / 2), dts.end());
+  return dts[dts.size() / 2];
+}
+
 StatusOr<BodyDimensions> MeasureBody(const JointTrajectories3d& t) {
   for (Joint j : {Joint::kLHip, Joint::kLKnee, Joint::kLAnkle, Joint::kRHip, Joint::kRKnee, Joint::kRAnkle}) {
     if (!Present(t, j)) {
@@ -82,19 +97,7 @@ StatusOr<anim::AnimationClip> RetargetToAvatar(const JointTrajectories3d& t, con
   const size_t n = t.num_frames();
   if (n == 0) return InvalidArgument("joints: no frames");
   anim::AnimationClip clip;
-  // Frame time from the times, else 30 fps.
-  std::vector<double> dts;
-  for (size_t f = 1; f < n; ++f) {
-    if (std::isfinite(t.times_s[f]) && std::isfinite(t.times_s[f - 1])) {
-      dts.push_back((t.times_s[f] - t.times_s[f - 1]) / static_cast<double>(t.frames[f] - t.frames[f - 1]));
-    }
-  }
-  if (!dts.empty()) {
-    std::nth_element(dts.begin(), dts.begin() + static_cast<long>(dts.size() / 2), dts.end());
-    clip.frame_time_s = dts[dts.size() / 2];
-  } else {
-    report->warnings.push_back("joints have no times: 30 frames/s assumed");
-  }
+  clip.frame_time_s = ClipFrameTime(t, &report->warnings);
   const size_t J = a.skeleton.joints.size();
   clip.root_translation_m.resize(n);
   clip.local_rotation.assign(n, std::vector<Eigen::Quaterniond>(J, Eigen::Quaterniond::Identity()));

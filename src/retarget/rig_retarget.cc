@@ -158,15 +158,7 @@ StatusOr<anim::AnimationClip> RetargetToRig(const JointTrajectories3d& t, const 
   }
   const double scale = rig_leg / (body.thigh_m + body.shank_m);
   anim::AnimationClip clip;
-  clip.frame_time_s = 1.0 / 30.0;
-  std::vector<double> dts;
-  for (size_t f = 1; f < n; ++f) {
-    if (std::isfinite(t.times_s[f]) && std::isfinite(t.times_s[f - 1])) dts.push_back(t.times_s[f] - t.times_s[f - 1]);
-  }
-  if (!dts.empty()) {
-    std::nth_element(dts.begin(), dts.begin() + static_cast<long>(dts.size() / 2), dts.end());
-    clip.frame_time_s = dts[dts.size() / 2];
-  }
+  clip.frame_time_s = ClipFrameTime(t, &report->warnings);
   clip.root_translation_m.assign(n, Eigen::Vector3d::Zero());
   clip.local_rotation.assign(n, std::vector<Eigen::Quaterniond>(J));
   std::vector<Eigen::Matrix3d> world(J);

@@ -56,6 +56,10 @@ struct RetargetReport {
   std::vector<std::string> warnings;
 };
 
+// Frame time of a clip made from `joints`: the median time step per frame,
+// or 1/30 s (with a warning) when the joints have no times.
+double ClipFrameTime(const JointTrajectories3d& joints, std::vector<std::string>* warnings);
+
 // Needs both legs' hip, knee and ankle in every frame (the reconstruction fills them).
 StatusOr<anim::AnimationClip> RetargetToAvatar(const JointTrajectories3d& joints, const Avatar& avatar,
                                                const RetargetOptions& options, RetargetReport* report);
