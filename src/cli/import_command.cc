@@ -12,6 +12,7 @@ Command AddImportCommand(CLI::App& app) {
     std::string format = "auto", keypoints = "auto", joint_map;
     double fps = 30.0;
     bool quiet = false;
+    bool keep_swaps = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(
@@ -23,6 +24,7 @@ Command AddImportCommand(CLI::App& app) {
   sub->add_option("-o,--output", args->output, "Tracks CSV to write")->required();
   sub->add_option("--camera", args->camera, "Camera file: its image size turns MediaPipe's normalised coordinates into pixels");
   AddImportOptions(sub, &args->format, &args->keypoints, &args->joint_map, &args->fps);
+  AddKeepSwapsFlag(sub, &args->keep_swaps);
   sub->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
   return {sub, [args](std::ostream& out, std::ostream& err) -> StatusOr<int> {
             GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->output, {args->input, args->camera}, "-o"));
@@ -36,9 +38,11 @@ Command AddImportCommand(CLI::App& app) {
             std::string used;
             GAITLIFT_ASSIGN_OR_RETURN(Tracks2d t, LoadTracks(args->input, args->format, args->keypoints, args->joint_map,
                                                              args->fps, w, h, &warnings, &used));
+            const std::string swaps = RepairSwaps(&t, args->keep_swaps);
             GAITLIFT_RETURN_IF_ERROR(WriteFileAtomically(args->output, io::FormatTracksCsv(t)));
             if (!args->quiet) {
               for (const std::string& wmsg : warnings) err << "warning: " << wmsg << "\n";
+              if (!swaps.empty()) out << swaps << "\n";
               size_t seen = 0;
               for (const auto& row : t.points) {
                 for (const auto& o : row) seen += o.valid() ? 1 : 0;

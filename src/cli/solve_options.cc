@@ -1,6 +1,7 @@
 #include "solve_options.h"
 
 #include "gaitlift/core/text.h"
+#include "gaitlift/io/swap_repair.h"
 #include "gaitlift/io/track_importers.h"
 #include "gaitlift/io/tracks_csv.h"
 
@@ -36,12 +37,27 @@ StatusOr<Tracks2d> LoadTracks(const std::string& path, const std::string& format
   return t;
 }
 
+std::string RepairSwaps(Tracks2d* tracks, bool keep) {
+  if (keep) return "";
+  io::SwapRepairReport report;
+  io::RepairLeftRightSwaps(tracks, io::SwapRepairOptions(), &report);
+  return report.Summary(*tracks);
+}
+
+void AddKeepSwapsFlag(CLI::App* sub, bool* keep) {
+  sub->add_flag("--keep-swaps", *keep,
+                "Do not repair left/right swaps (trackers swap the legs where they cross in a side view; by default "
+                "gaitlift finds and undoes them and says where)")
+      ->group("Tracker input");
+}
+
 void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("tracks", a->tracks,
                   "Tracks: CSV (frame,time,LHip_x,LHip_y,LHip_conf,...), an OpenPose JSON folder, a DeepLabCut CSV "
                   "or MediaPipe landmarks")
       ->required();
   AddImportOptions(sub, &a->format, &a->keypoints, &a->joint_map, &a->fps);
+  AddKeepSwapsFlag(sub, &a->keep_swaps);
   sub->add_option("--camera", a->camera,
                   "Camera file (OpenCV YAML/JSON or Tsai form) or 'paper'; with extrinsics the output is in its "
                   "world frame")
@@ -99,11 +115,13 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   std::vector<std::string> warnings;
   GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, LoadTracks(a.tracks, a.format, a.keypoints, a.joint_map, a.fps,
                                                          cam.image_width_px, cam.image_height_px, &warnings, nullptr));
+  const std::string swaps = RepairSwaps(&tracks, a.keep_swaps);
   auto joints = reconstruct::ReconstructLegs(tracks, cam, a.options, report);
   if (!joints.ok()) return joints.status().WithPrefix(a.tracks);
   if (!a.quiet) {
     for (const std::string& w : warnings) err << "warning: " << w << "\n";
     for (const std::string& w : report->warnings) err << "warning: " << w << "\n";
+    if (!swaps.empty()) out << swaps << "\n";
     out << report->BriefReport() << "\n";
   }
   return joints;

@@ -17,6 +17,7 @@ struct SolveArgs {
   double thigh_m = 0, shank_m = 0, height_m = 0;
   bool normalise = false;
   bool quiet = false;
+  bool keep_swaps = false;
   std::string format = "auto", keypoints = "auto", joint_map;
   double fps = 30.0;
   reconstruct::LegReconstructorOptions options;
@@ -36,5 +37,9 @@ void AddImportOptions(CLI::App* sub, std::string* format, std::string* keypoints
 StatusOr<Tracks2d> LoadTracks(const std::string& path, const std::string& format, const std::string& keypoints,
                               const std::string& joint_map, double fps, int image_width, int image_height,
                               std::vector<std::string>* warnings, std::string* format_used);
+
+// Left/right swap repair unless `keep`; returns the one-line report ("" when none).
+std::string RepairSwaps(Tracks2d* tracks, bool keep);
+void AddKeepSwapsFlag(CLI::App* sub, bool* keep);
 
 }  // namespace gaitlift::cli

@@ -136,6 +136,34 @@ class Importers(CliTestCase):
         self.assertEqual(rc, 0, err)
         self.assertEqual(len(list(csv.DictReader(open(self.dir / "dlc.csv")))), 55)
 
+    def test_left_right_swaps_are_repaired_and_reported(self):
+        # The tracker swaps the lower legs for 12 frames where the ankles cross.
+        rows = [dict(r) for r in self.rows]
+        dx = [float(r["LAnkle_x"] or "nan") - float(r["RAnkle_x"] or "nan") for r in rows]
+        cross = next(f for f in range(60, len(rows) - 20) if dx[f - 1] * dx[f] < 0)
+        for r in rows[cross:cross + 12]:
+            for j in ("Knee", "Ankle", "Toe"):
+                for c in ("_x", "_y", "_conf"):
+                    r["L" + j + c], r["R" + j + c] = r["R" + j + c], r["L" + j + c]
+        swapped = self.dir / "swapped.csv"
+        with open(swapped, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(self.rows[0].keys()))
+            w.writeheader()
+            w.writerows(rows)
+        self.assertSameReconstruction(swapped)
+        rc, out, err = run("reconstruct", swapped, "--camera", self.dir / "t.camera.yaml", "-o", self.dir / "s.csv",
+                           "--thigh", "0.4", "--shank", "0.39")
+        self.assertEqual(rc, 0, err)
+        first = rows[cross]["frame"]
+        self.assertIn(f"Ankle frames {first}-", out)
+        self.assertIn("repaired 3 left/right swaps", out)
+        # --keep-swaps leaves the tracks as they are: the result differs.
+        rc, out, err = run("reconstruct", swapped, "--camera", self.dir / "t.camera.yaml", "-o", self.dir / "k.csv",
+                           "--thigh", "0.4", "--shank", "0.39", "--keep-swaps")
+        self.assertEqual(rc, 0, err)
+        self.assertNotIn("repaired", out)
+        self.assertNotEqual((self.dir / "k.csv").read_text(), (self.dir / "ref.csv").read_text())
+
     def test_bad_tracker_files(self):
         out = self.dir / "o.csv"
         folder = self.dir / "bad_op"

@@ -22,3 +22,6 @@ gaitlift_add_test(NAME reconstruct_test LABEL unit/reconstruct
 gaitlift_add_test(NAME exporters_test LABEL unit/exporters
   SRCS exporters/exporters_test.cc
   LINK_LIBS gaitlift::export_bvh gaitlift::export_gltf gaitlift::retarget gaitlift::synth gaitlift_test_support)
+gaitlift_add_test(NAME swap_repair_test LABEL unit/io
+  SRCS io/swap_repair_test.cc
+  LINK_LIBS gaitlift::io gaitlift::synth gaitlift_test_support)
