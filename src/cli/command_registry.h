@@ -26,4 +26,8 @@ Command AddConvertCommand(CLI::App& app);
 Command AddRetargetCommand(CLI::App& app);
 Command AddDiffCommand(CLI::App& app);
 Command AddImportCommand(CLI::App& app);
+Command AddCalibrateCommand(CLI::App& app);
+Command AddRenderBoardCommand(CLI::App& app);
+Command AddTrackCommand(CLI::App& app);
+Command AddPreviewCommand(CLI::App& app);
 }  // namespace gaitlift::cli

@@ -18,6 +18,9 @@ constexpr const char* kDescription =
     "  gaitlift reconstruct tracks.csv --camera camera.yaml -o joints.csv --thigh 0.44 --shank 0.42\n"
     "  gaitlift synth walk.bvh --camera paper -o tracks.csv --truth truth.csv --noise-px 1\n"
     "  gaitlift eval truth.csv estimate.csv --json\n"
+    "  gaitlift calibrate views/*.png --board 9x6 --square 0.025 --floor floor.png -o camera.yaml\n"
+    "  gaitlift track walk.avi -o tracks.csv\n"
+    "  gaitlift preview joints.csv --camera camera.yaml --tracks tracks.csv --video walk.avi -o preview/\n"
     "  gaitlift diff golden.bvh new.bvh --tol-rot 0.01\n"
     "\n"
     "Exit codes: 0 success, 1 a difference or a failed quality gate, 2 bad usage or bad input.\n"
@@ -30,7 +33,9 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   app.require_subcommand(1);
   app.set_version_flag("--version", "gaitlift 0.1.0");
   const std::vector<Command> commands = {AddConvertCommand(app), AddReconstructCommand(app), AddRetargetCommand(app),
-                                         AddDiffCommand(app), AddImportCommand(app), AddSynthCommand(app), AddEvalCommand(app)};
+                                         AddDiffCommand(app), AddImportCommand(app), AddTrackCommand(app),
+                                         AddCalibrateCommand(app), AddPreviewCommand(app), AddSynthCommand(app),
+                                         AddEvalCommand(app), AddRenderBoardCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

@@ -11,12 +11,13 @@
 #include "gaitlift/io/tracks_csv.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
+#include "gaitlift/vision/render.h"
 
 namespace gaitlift::cli {
 namespace {
 
 struct SynthArgs {
-  std::string mocap, camera = "paper", output, truth, camera_out, units;
+  std::string mocap, camera = "paper", output, truth, camera_out, units, video;
   synth::SynthOptions options;
   synth::CameraPlacement placement;
   bool keep_first_frame = false;
@@ -67,6 +68,10 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   }
   files.insert(files.begin(), PendingFile{a.output, io::FormatTracksCsv(tracks)});
   if (!a.truth.empty()) files.push_back({a.truth, io::FormatJointsCsv(*truth)});
+  if (!a.video.empty()) {
+    GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(a.video, {a.mocap, a.camera, a.output, a.truth, cam_path}, "--video"));
+    GAITLIFT_RETURN_IF_ERROR(vision::RenderMarkerVideo(a.video, cam, *truth, vision::MarkerStyle()));
+  }
   GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(files));
   if (a.quiet) return 0;
 
@@ -83,7 +88,8 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   out << "  points: " << report.observations << " observed, " << report.offscreen << " outside the image, "
       << report.dropped << " dropped, " << report.outliers << " mistracked; noise "
       << FormatFixed(a.options.noise_px, 2) << " px, seed " << a.options.seed << "\n";
-  out << "  wrote " << a.output << (a.truth.empty() ? "" : " and " + a.truth) << "\n";
+  out << "  wrote " << a.output << (a.truth.empty() ? "" : " and " + a.truth) << (a.video.empty() ? "" : " and " + a.video)
+      << "\n";
   return 0;
 }
 
@@ -104,6 +110,8 @@ Command AddSynthCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("-o,--output", args->output, "Tracks CSV to write")->required();
   sub->add_option("--truth", args->truth, "Also write the 3D ground-truth joints CSV (metres)");
+  sub->add_option("--video", args->video,
+                  "Also render a marker video (MJPG AVI) of the motion: one coloured disc per joint, as `track` reads");
   sub->add_option("--camera-out", args->camera_out, "Where to write the placed camera (default TRACKS.camera.yaml)");
   sub->add_option("--noise-px", args->options.noise_px, "Gaussian pixel noise, standard deviation")
       ->capture_default_str();
