@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "opencv_quiet.h"
+
 #include "gaitlift/core/text.h"
 
 namespace gaitlift::vision {
@@ -160,7 +162,11 @@ StatusOr<CalibrationResult> CalibrateCamera(const std::vector<std::string>& inpu
   for (const std::string& in : inputs) {
     if (!std::filesystem::is_regular_file(in)) return IoError(in + ": no such file");
     if (IsVideo(in)) {
-      cv::VideoCapture cap(in);
+      cv::VideoCapture cap;
+      {
+        QuietOpenCv quiet;
+        cap.open(in);
+      }
       if (!cap.isOpened()) return InvalidArgument(in + ": OpenCV cannot open this video (expected e.g. an MJPG AVI or MP4)");
       const int frames = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_COUNT));
       const int step = std::max(1, frames / o.max_video_frames);
@@ -173,7 +179,11 @@ StatusOr<CalibrationResult> CalibrateCamera(const std::vector<std::string>& inpu
         if (Detect(Grey(frame), o.board, &v)) views.push_back(std::move(v));
       }
     } else {
-      cv::Mat img = cv::imread(in, cv::IMREAD_GRAYSCALE);
+      cv::Mat img;
+      {
+        QuietOpenCv quiet;
+        img = cv::imread(in, cv::IMREAD_GRAYSCALE);
+      }
       if (img.empty()) return InvalidArgument(in + ": not an image OpenCV can read (expected PNG, JPEG, BMP, TIFF)");
       GAITLIFT_RETURN_IF_ERROR(ReadImageSize(img, in, &size));
       View v;
@@ -245,7 +255,11 @@ StatusOr<CalibrationResult> CalibrateCamera(const std::vector<std::string>& inpu
   }
 
   if (!o.floor_view.empty()) {
-    cv::Mat img = cv::imread(o.floor_view, cv::IMREAD_GRAYSCALE);
+    cv::Mat img;
+    {
+      QuietOpenCv quiet;
+      img = cv::imread(o.floor_view, cv::IMREAD_GRAYSCALE);
+    }
     if (img.empty()) return InvalidArgument(o.floor_view + ": not an image OpenCV can read (--floor)");
     if (img.size() != size) return InvalidArgument(o.floor_view + ": --floor image size differs from the calibration views");
     View v;

@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "opencv_quiet.h"
+
 namespace gaitlift::vision {
 namespace {
 
@@ -70,7 +72,11 @@ StatusOr<Tracks2d> TrackMarkers(const std::string& video, const MarkerTrackOptio
                                 const std::function<void(size_t, size_t)>& progress) {
   GAITLIFT_RETURN_IF_ERROR(o.Validate());
   if (!std::filesystem::is_regular_file(video)) return IoError(video + ": no such file");
-  cv::VideoCapture cap(video);
+  cv::VideoCapture cap;
+  {
+    QuietOpenCv quiet;
+    cap.open(video);
+  }
   if (!cap.isOpened()) return InvalidArgument(video + ": OpenCV cannot open this video (expected e.g. an MJPG AVI or MP4)");
   double fps = cap.get(cv::CAP_PROP_FPS);
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;

@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "opencv_quiet.h"
+
 #include "gaitlift/core/atomic_file.h"
 #include "gaitlift/core/text.h"
 
@@ -84,7 +86,7 @@ void Plot(cv::Mat* img, cv::Rect r, const std::string& title, const std::vector<
   }
   for (int k = 0; k <= 4; ++k) {  // Time ticks.
     const double v = t0 + (t1 - t0) * k / 4;
-    cv::putText(*img, FormatFixed(v, 1) + (k == 4 ? " s" : ""), cv::Point(static_cast<int>(X(v)) - 10, area.y + area.height + 16),
+    cv::putText(*img, FormatFixed(v, 1) + (k == 4 ? " s" : ""), cv::Point(static_cast<int>(X(v)) - (k == 4 ? 24 : 10), area.y + area.height + 16),
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   }
   cv::putText(*img, unit, cv::Point(r.x + 5, r.y + 20), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
@@ -156,7 +158,10 @@ StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::Ca
   cv::VideoCapture cap;
   if (!o.video.empty()) {
     if (!std::filesystem::is_regular_file(o.video)) return IoError(o.video + ": no such file (--video)");
-    cap.open(o.video);
+    {
+      QuietOpenCv quiet;
+      cap.open(o.video);
+    }
     if (!cap.isOpened()) return InvalidArgument(o.video + ": OpenCV cannot open this video (--video)");
   }
   double fps = 30.0;
@@ -188,11 +193,11 @@ StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::Ca
       }
     }
     if (img.empty()) img = cv::Mat(size, CV_8UC3, cv::Scalar(48, 48, 48));
-    if (tracks) {
+    DrawLegs(&img, cam, joints, f);
+    if (tracks) {  // Over the legs: where the model disagrees with the tracks shows.
       auto it = track_row.find(joints.frames[f]);
       if (it != track_row.end()) DrawTracked(&img, *tracks, it->second);
     }
-    DrawLegs(&img, cam, joints, f);
     const std::string label = "frame " + std::to_string(joints.frames[f]) +
                               (std::isfinite(joints.times_s[f]) ? "  t " + FormatFixed(joints.times_s[f], 2) + " s" : "");
     cv::putText(img, label, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6, kText, 1, cv::LINE_AA);

@@ -26,5 +26,5 @@ gaitlift_add_test(NAME swap_repair_test LABEL unit/io
   SRCS io/swap_repair_test.cc
   LINK_LIBS gaitlift::io gaitlift::synth gaitlift_test_support)
 gaitlift_add_test(NAME vision_test LABEL unit/vision
-  SRCS vision/calibration_test.cc
-  LINK_LIBS gaitlift::vision)
+  SRCS vision/calibration_test.cc vision/marker_tracker_test.cc
+  LINK_LIBS gaitlift::vision gaitlift::synth gaitlift_test_support)

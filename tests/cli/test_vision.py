@@ -1,0 +1,102 @@
+"""The camera-image commands end to end: render-board -> calibrate, synth
+--video -> track -> convert (BVH), preview; and their bad inputs."""
+import csv
+import math
+import re
+
+from cli_support import MOCAP, CliTestCase, run
+
+CAMERA = """%YAML:1.0
+---
+image_width: 640
+image_height: 480
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 610., 0., 327.5, 0., 605., 236., 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ -0.22, 0.08, 0.0012, -0.0008, -0.01 ]
+"""
+
+
+def matrix(text, name):
+    m = re.search(name + r":.*?data: \[([^\]]*)\]", text, re.S)
+    return [float(v) for v in m.group(1).replace("\n", " ").split(",")]
+
+
+class Vision(CliTestCase):
+    def test_calibrate_recovers_the_rendered_camera(self):
+        cam = self.write("true.yaml", CAMERA)
+        rc, out, err = run("render-board", "--camera", cam, "-o", self.dir / "views", "--board", "9x6", "--square",
+                           "0.03", "--views", "25", "-q")
+        self.assertEqual(rc, 0, err)
+        views = sorted((self.dir / "views").glob("view_*.png"))
+        self.assertEqual(len(views), 25)
+        rc, out, err = run("calibrate", *views, "--board", "9x6", "--square", "0.03", "-o", self.dir / "cal.yaml")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("25 views", out)
+        k = matrix((self.dir / "cal.yaml").read_text(), "camera_matrix")
+        for got, want in ((k[0], 610), (k[4], 605), (k[2], 327.5), (k[5], 236)):
+            self.assertLess(abs(got - want) / want, 0.005, (got, want))
+        # What calibrate writes is a camera file the solver reads.
+        rc, out, err = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "--camera", self.dir / "cal.yaml", "-o",
+                           self.dir / "t.csv", "-q")
+        self.assertEqual(rc, 0, err)
+
+    def test_calibrate_bad_inputs(self):
+        blank = self.write("blank.png", b"\x89PNG\r\n\x1a\n not really", "wb")
+        out = self.dir / "cal.yaml"
+        self.assertBadInput(["calibrate", blank, "-o", out], "blank.png", [out])
+        self.assertBadInput(["calibrate", self.dir / "none.png", "-o", out], "none.png", [out])
+        self.assertBadInput(["calibrate", blank, "--board", "9by6", "-o", out], "--board", [out])
+        self.assertBadInput(["calibrate", blank, "--charuco", "-o", out], "--marker", [out])
+
+    def test_track_a_rendered_walk_and_convert_it_to_bvh(self):
+        d = self.dir
+        rc, _, err = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "--camera", "paper", "-o", d / "t.csv",
+                         "--truth", d / "truth.csv", "--video", d / "walk.avi", "-q")
+        self.assertEqual(rc, 0, err)
+        self.assertEqual((d / "walk.avi").read_bytes()[:4], b"RIFF")
+        rc, out, err = run("track", d / "walk.avi", "-o", d / "tracked.csv")
+        self.assertEqual(rc, 0, err)
+        truth = {r["frame"]: r for r in csv.DictReader(open(d / "t.csv"))}
+        se, n = 0.0, 0
+        for r in csv.DictReader(open(d / "tracked.csv")):
+            t = truth[r["frame"]]
+            for j in ("LHip", "LKnee", "LAnkle", "RHip", "RKnee", "RAnkle"):
+                if r[j + "_x"] and t[j + "_x"]:
+                    se += (float(r[j + "_x"]) - float(t[j + "_x"])) ** 2 + (float(r[j + "_y"]) - float(t[j + "_y"])) ** 2
+                    n += 1
+        self.assertGreater(n, 1400)
+        self.assertLess(math.sqrt(se / n), 1.0)
+        rc, out, err = run("convert", d / "tracked.csv", "--camera", d / "t.camera.yaml", "-o", d / "walk.bvh",
+                           "--joints-out", d / "est.csv", "--thigh", "0.42", "--shank", "0.41", "-q")
+        self.assertEqual(rc, 0, err)
+        bvh = (d / "walk.bvh").read_text()
+        self.assertIn("Frames: 270", bvh)
+        rc, out, err = run("eval", d / "truth.csv", d / "est.csv", "--json")
+        self.assertEqual(rc, 0, err)
+        import json
+        self.assertLess(json.loads(out)["overall"]["root_relative_mpjpe_mm"], 60)
+
+        rc, out, err = run("preview", d / "est.csv", "--camera", d / "t.camera.yaml", "--tracks", d / "tracked.csv",
+                           "--video", d / "walk.avi", "-o", d / "prev")
+        self.assertEqual(rc, 0, err)
+        for name in ("contact_sheet.png", "angles.png", "trajectories.png"):
+            self.assertEqual((d / "prev" / name).read_bytes()[:8], b"\x89PNG\r\n\x1a\n", name)
+        self.assertEqual((d / "prev" / "preview.avi").read_bytes()[:4], b"RIFF")
+        self.assertEqual(sorted(p.name for p in (d / "prev").iterdir()),
+                         ["angles.png", "contact_sheet.png", "preview.avi", "trajectories.png"])
+
+    def test_track_and_preview_bad_inputs(self):
+        notvideo = self.write("walk.avi", "this is not a video\n")
+        out = self.dir / "t.csv"
+        self.assertBadInput(["track", notvideo, "-o", out], "walk.avi", [out])
+        self.assertBadInput(["track", self.dir / "missing.avi", "-o", out], "missing.avi", [out])
+        self.assertBadInput(["track", notvideo, "-o", out, "--hues", "0,30,60,90,120,999"], "--hues", [out])
+        joints = self.write("j.csv", "frame,time,LHip_x\n")
+        self.assertBadInput(["preview", joints, "--camera", "paper", "-o", self.dir / "p"], "j.csv")
