@@ -621,6 +621,10 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   }
   std::vector<Tracks2d> sub_tracks(segs.size());
   std::vector<SolverInput> sub_in(segs.size());
+  // Each segment gets its own slice of the pixels (a copy of `in` with all
+  // of them would make memory quadratic in the length: assign keeps capacity).
+  SolverInput base = in;
+  std::vector<std::array<Eigen::Vector2d, kNumJoints>>().swap(base.pixels);
   for (size_t k = 0; k < segs.size(); ++k) {
     const Segment& g = segs[k];
     Tracks2d& t = sub_tracks[k];
@@ -628,7 +632,7 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
     t.frames.assign(in.tracks->frames.begin() + g.begin, in.tracks->frames.begin() + g.end);
     t.times_s.assign(in.tracks->times_s.begin() + g.begin, in.tracks->times_s.begin() + g.end);
     t.points.assign(in.tracks->points.begin() + g.begin, in.tracks->points.begin() + g.end);
-    sub_in[k] = in;
+    sub_in[k] = base;
     sub_in[k].tracks = &t;
     sub_in[k].pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
   }
