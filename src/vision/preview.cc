@@ -21,7 +21,8 @@ const cv::Scalar kLeft(255, 160, 40), kRight(40, 60, 255), kText(235, 235, 235);
 
 cv::Point Px(const Eigen::Vector2d& p) { return cv::Point(static_cast<int>(std::lround(p.x() * 16)), static_cast<int>(std::lround(p.y() * 16))); }
 
-void DrawLegs(cv::Mat* img, const camera::CameraModel& cam, const JointTrajectories3d& j, size_t f) {
+// Line widths and sizes grow with the image (s = 1 at 640x480).
+void DrawLegs(cv::Mat* img, const camera::CameraModel& cam, const JointTrajectories3d& j, size_t f, double s) {
   for (int side = 0; side < 2; ++side) {
     const LegJoints lj = LegOf(static_cast<Side>(side));
     const cv::Scalar col = side == 0 ? kLeft : kRight;
@@ -33,23 +34,24 @@ void DrawLegs(cv::Mat* img, const camera::CameraModel& cam, const JointTrajector
       if (!p) continue;
       // The toe hangs off the ankle, as does the heel.
       if (i == 4 && j.has_joint[JointIndex(lj.ankle)]) prev = cam.ImgFromWorld(j.at(f, lj.ankle));
-      if (prev) cv::line(*img, Px(*prev), Px(*p), col, 3, cv::LINE_AA, 4);
-      cv::circle(*img, Px(*p), 5 * 16, col, cv::FILLED, cv::LINE_AA, 4);
+      if (prev) cv::line(*img, Px(*prev), Px(*p), col, static_cast<int>(std::lround(3 * s)), cv::LINE_AA, 4);
+      cv::circle(*img, Px(*p), static_cast<int>(std::lround(5 * s * 16)), col, cv::FILLED, cv::LINE_AA, 4);
       prev = p;
     }
   }
   if (j.has_joint[JointIndex(Joint::kLHip)] && j.has_joint[JointIndex(Joint::kRHip)]) {
     auto a = cam.ImgFromWorld(j.at(f, Joint::kLHip)), b = cam.ImgFromWorld(j.at(f, Joint::kRHip));
-    if (a && b) cv::line(*img, Px(*a), Px(*b), cv::Scalar(200, 200, 200), 2, cv::LINE_AA, 4);
+    if (a && b) cv::line(*img, Px(*a), Px(*b), cv::Scalar(200, 200, 200), static_cast<int>(std::lround(2 * s)), cv::LINE_AA, 4);
   }
 }
 
-void DrawTracked(cv::Mat* img, const Tracks2d& t, size_t f) {
+void DrawTracked(cv::Mat* img, const Tracks2d& t, size_t f, double s) {
   for (int k = 0; k < kNumJoints; ++k) {
     const Observation2d& o = t.points[f][static_cast<size_t>(k)];
     if (!o.valid()) continue;
     const cv::Point c(static_cast<int>(std::lround(o.x_px * 16)), static_cast<int>(std::lround(o.y_px * 16)));
-    cv::drawMarker(*img, cv::Point(c.x / 16, c.y / 16), cv::Scalar(0, 255, 255), cv::MARKER_CROSS, 9, 1);
+    cv::drawMarker(*img, cv::Point(c.x / 16, c.y / 16), cv::Scalar(0, 255, 255), cv::MARKER_CROSS,
+                   static_cast<int>(std::lround(9 * s)), std::max(1, static_cast<int>(std::lround(s))));
   }
 }
 
@@ -134,10 +136,61 @@ LegAngles ComputeLegAngles(const JointTrajectories3d& j) {
   return a;
 }
 
-StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::CameraModel& cam,
+// A camera file without extrinsics: reconstruct took the camera as level at
+// (0, h, 0) (x_cam = x, y_cam = -(y - h), z_cam = -z) with h from the feet;
+// h is found again here as the height that re-projects the joints onto the tracks.
+StatusOr<camera::CameraModel> ImpliedLevelCamera(camera::CameraModel cam, const JointTrajectories3d& joints,
+                                                 const Tracks2d* tracks) {
+  if (!tracks) {
+    return InvalidArgument("preview: the camera file has no extrinsics; give --tracks (the camera height is found from "
+                           "them) or a camera with extrinsics");
+  }
+  std::map<long long, size_t> row;
+  for (size_t i = 0; i < tracks->num_frames(); ++i) row[tracks->frames[i]] = i;
+  cam.has_extrinsics = true;
+  cam.cam_from_world_rotation = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  auto cost = [&](double h) {
+    cam.cam_from_world_translation_m = Eigen::Vector3d(0, h, 0);
+    std::vector<double> e;
+    for (size_t f = 0; f < joints.num_frames(); f += std::max<size_t>(1, joints.num_frames() / 200)) {
+      auto it = row.find(joints.frames[f]);
+      if (it == row.end()) continue;
+      for (int j = 0; j < kNumJoints; ++j) {
+        const Observation2d& o = tracks->points[it->second][static_cast<size_t>(j)];
+        if (!o.valid() || !joints.has_joint[static_cast<size_t>(j)] || !joints.positions[f][static_cast<size_t>(j)].allFinite()) continue;
+        auto p = cam.ImgFromWorld(joints.positions[f][static_cast<size_t>(j)]);
+        e.push_back(p ? (*p - Eigen::Vector2d(o.x_px, o.y_px)).norm() : 1e6);
+      }
+    }
+    if (e.empty()) return 1e300;
+    std::nth_element(e.begin(), e.begin() + static_cast<long>(e.size() / 2), e.end());
+    return e[e.size() / 2];
+  };
+  double best = 0, best_cost = 1e300;
+  for (double h = -10; h <= 10; h += 0.02) {
+    const double c = cost(h);
+    if (c < best_cost) {
+      best_cost = c;
+      best = h;
+    }
+  }
+  double lo = best - 0.02, hi = best + 0.02;
+  for (int it = 0; it < 40; ++it) {  // Golden section.
+    const double a = hi - 0.618 * (hi - lo), b = lo + 0.618 * (hi - lo);
+    if (cost(a) < cost(b)) hi = b; else lo = a;
+  }
+  cam.cam_from_world_translation_m = Eigen::Vector3d(0, 0.5 * (lo + hi), 0);
+  return cam;
+}
+
+StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::CameraModel& camera_in,
                                     const JointTrajectories3d& joints, const Tracks2d* tracks,
                                     const PreviewOptions& o) {
-  GAITLIFT_RETURN_IF_ERROR(cam.Validate());
+  GAITLIFT_RETURN_IF_ERROR(camera_in.Validate());
+  camera::CameraModel cam = camera_in;
+  if (!cam.has_extrinsics) {
+    GAITLIFT_ASSIGN_OR_RETURN(cam, ImpliedLevelCamera(cam, joints, tracks));
+  }
   GAITLIFT_RETURN_IF_ERROR(joints.Validate());
   const size_t n = joints.num_frames();
   if (n == 0) return InvalidArgument("preview: the joints file has no frames");
@@ -169,6 +222,7 @@ StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::Ca
     fps = static_cast<double>(n - 1) / (joints.times_s[n - 1] - joints.times_s[0]);
   }
   const cv::Size size(cam.image_width_px, cam.image_height_px);
+  const double scale = std::max(1.0, std::min(size.width, size.height) / 480.0);
   const std::string tmp_video = files.video + ".partial.avi";
   cv::VideoWriter writer;
   if (o.write_video) {
@@ -193,16 +247,17 @@ StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::Ca
       }
     }
     if (img.empty()) img = cv::Mat(size, CV_8UC3, cv::Scalar(48, 48, 48));
-    DrawLegs(&img, cam, joints, f);
+    DrawLegs(&img, cam, joints, f, scale);
     if (tracks) {  // Over the legs: where the model disagrees with the tracks shows.
       auto it = track_row.find(joints.frames[f]);
-      if (it != track_row.end()) DrawTracked(&img, *tracks, it->second);
+      if (it != track_row.end()) DrawTracked(&img, *tracks, it->second, scale);
     }
     const std::string label = "frame " + std::to_string(joints.frames[f]) +
                               (std::isfinite(joints.times_s[f]) ? "  t " + FormatFixed(joints.times_s[f], 2) + " s" : "");
-    cv::putText(img, label, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6, kText, 1, cv::LINE_AA);
-    cv::putText(img, "left", cv::Point(10, size.height - 34), cv::FONT_HERSHEY_SIMPLEX, 0.55, kLeft, 2, cv::LINE_AA);
-    cv::putText(img, "right", cv::Point(10, size.height - 12), cv::FONT_HERSHEY_SIMPLEX, 0.55, kRight, 2, cv::LINE_AA);
+    const int th = std::max(1, static_cast<int>(std::lround(scale)));
+    cv::putText(img, label, cv::Point(10, static_cast<int>(24 * scale)), cv::FONT_HERSHEY_SIMPLEX, 0.6 * scale, kText, th, cv::LINE_AA);
+    cv::putText(img, "left", cv::Point(10, size.height - static_cast<int>(34 * scale)), cv::FONT_HERSHEY_SIMPLEX, 0.55 * scale, kLeft, 2 * th, cv::LINE_AA);
+    cv::putText(img, "right", cv::Point(10, size.height - static_cast<int>(12 * scale)), cv::FONT_HERSHEY_SIMPLEX, 0.55 * scale, kRight, 2 * th, cv::LINE_AA);
     if (o.write_video) writer.write(img);
     for (int k = 0; k < sheet_n; ++k) {
       if (sheet_frames[static_cast<size_t>(k)] != f) continue;

@@ -4,7 +4,10 @@ import csv
 import math
 import re
 
-from cli_support import MOCAP, CliTestCase, run
+import struct
+import xml.etree.ElementTree as ET
+
+from cli_support import MOCAP, SHARED, CliTestCase, run
 
 CAMERA = """%YAML:1.0
 ---
@@ -91,6 +94,37 @@ class Vision(CliTestCase):
         self.assertEqual((d / "prev" / "preview.avi").read_bytes()[:4], b"RIFF")
         self.assertEqual(sorted(p.name for p in (d / "prev").iterdir()),
                          ["angles.png", "contact_sheet.png", "preview.avi", "trajectories.png"])
+
+    def test_preview_over_a_real_video(self):
+        # pose2sim's cam01: its OpenPose JSON, its video, and its Qualisys
+        # calibration (intrinsics in 1/64 px) turned into an OpenCV camera.
+        pose = SHARED / "keypoints_2d" / "openpose_body25b_pose2sim_cam01"
+        cam = ET.parse(pose / "Calib.qca.txt").getroot().find("cameras")[0].find("intrinsic").attrib
+        v = {k: float(x) for k, x in cam.items()}
+        yaml = CAMERA.replace("640", "1088").replace("480", "1920").replace(
+            "610., 0., 327.5, 0., 605., 236.",
+            f"{v['focalLengthU'] / 64!r}, 0., {v['centerPointU'] / 64!r}, 0., {v['focalLengthV'] / 64!r}, "
+            f"{v['centerPointV'] / 64!r}").replace(
+            "-0.22, 0.08, 0.0012, -0.0008, -0.01",
+            f"{v['radialDistortion1']!r}, {v['radialDistortion2']!r}, {v['tangentalDistortion1']!r}, "
+            f"{v['tangentalDistortion2']!r}, {v['radialDistortion3']!r}")
+        camfile = self.write("cam01.yaml", yaml)
+        rc, out, err = run("import", pose, "-o", self.dir / "t.csv", "--fps", "60", "-q")
+        self.assertEqual(rc, 0, err)
+        rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", camfile, "-o", self.dir / "j.csv",
+                           "--height", "1.75")
+        self.assertEqual(rc, 0, err)
+        rms = float(re.search(r"RMS reprojection ([0-9.]+) px", out).group(1))
+        self.assertLess(rms, 5.0)  # The legs re-project onto the person.
+        rc, out, err = run("preview", self.dir / "j.csv", "--camera", camfile, "--tracks", self.dir / "t.csv",
+                           "--video", SHARED / "video" / "pose2sim_balancing_cam01.mp4", "-o", self.dir / "prev")
+        self.assertEqual(rc, 0, err)
+        png = (self.dir / "prev" / "contact_sheet.png").read_bytes()
+        self.assertEqual(png[:8], b"\x89PNG\r\n\x1a\n")
+        self.assertEqual(struct.unpack(">II", png[16:24]), (4 * 544, 3 * 960))  # 4x3 half-size frames.
+        self.assertGreater(len(png), 1_000_000)  # Video frames, not a blank canvas.
+        # Without extrinsics and without tracks the camera height is unknown: said plainly.
+        self.assertBadInput(["preview", self.dir / "j.csv", "--camera", camfile, "-o", self.dir / "p2"], "--tracks")
 
     def test_track_and_preview_bad_inputs(self):
         notvideo = self.write("walk.avi", "this is not a video\n")
