@@ -479,8 +479,10 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = o_.max_iterations;
   so.num_threads = 1;  // Threads work across segments; one solve is sequential, so bytes never depend on them.
-  so.function_tolerance = 1e-8;
-  so.parameter_tolerance = 1e-9;
+  // Measured on the six walking clips at 1 px (side and 60 deg): 1e-6 / 1e-7
+  // take ~30 % fewer iterations than 1e-8 / 1e-9 for the same MPJPE (to 0.1 mm).
+  so.function_tolerance = 1e-6;
+  so.parameter_tolerance = 1e-7;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
