@@ -27,4 +27,4 @@ gaitlift_add_test(NAME swap_repair_test LABEL unit/io
   LINK_LIBS gaitlift::io gaitlift::synth gaitlift_test_support)
 gaitlift_add_test(NAME vision_test LABEL unit/vision
   SRCS vision/calibration_test.cc vision/marker_tracker_test.cc
-  LINK_LIBS gaitlift::vision gaitlift::synth gaitlift_test_support)
+  LINK_LIBS gaitlift::vision gaitlift::synth gaitlift_test_support opencv_core opencv_imgcodecs opencv_videoio)

@@ -7,6 +7,9 @@
 
 #include <filesystem>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
 #include "gaitlift/vision/render.h"
 
 namespace gaitlift::vision {
@@ -92,6 +95,36 @@ TEST(Calibration, CharucoViewsRecoverIntrinsicsAndDistortion) {
   // ChArUco corners on these renders come back with ~0.18 px RMS (the
   // chessboard's 0.06): within 1.5 %, and its distortion within 1 px.
   CheckCalibration(b, "charuco", 25, 0.015, 1.0);
+}
+
+TEST(Calibration, BoardVideoIsSampledIntoViews) {
+  // The same views as frames of an MJPG video (each shown for 3 frames).
+  const camera::CameraModel truth = TrueCamera();
+  BoardSpec b;
+  b.square_m = 0.03;
+  const auto dir = TempDir("video");
+  const std::string video = (dir / "board.avi").string();
+  {
+    cv::VideoWriter out(video, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
+                        cv::Size(truth.image_width_px, truth.image_height_px));
+    ASSERT_TRUE(out.isOpened());
+    out.set(cv::VIDEOWRITER_PROP_QUALITY, 95);
+    for (const BoardPose& pose : SpreadBoardPoses(truth, b, 25)) {
+      const std::string png = (dir / "v.png").string();
+      ASSERT_TRUE(RenderBoardImage(png, truth, b, pose).ok());
+      const cv::Mat img = cv::imread(png, cv::IMREAD_COLOR);
+      for (int k = 0; k < 3; ++k) out.write(img);
+    }
+  }
+  CalibrationOptions o;
+  o.board = b;
+  o.max_video_frames = 25;
+  auto r = CalibrateCamera({video}, o);
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_GE(r->views_used, 20);
+  EXPECT_NEAR(r->camera.fx_px, truth.fx_px, 0.005 * truth.fx_px);
+  EXPECT_NEAR(r->camera.cy_px, truth.cy_px, 0.005 * truth.cy_px);
 }
 
 }  // namespace
