@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "aruco_dictionary.h"
 #include "opencv_quiet.h"
 
 #include "gaitlift/core/text.h"
@@ -23,15 +24,7 @@ struct View {
 };
 
 StatusOr<cv::aruco::PREDEFINED_DICTIONARY_NAME> DictionaryByName(const std::string& name) {
-  static const std::pair<const char*, cv::aruco::PREDEFINED_DICTIONARY_NAME> kNames[] = {
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},   {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250}, {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
-      {"DICT_5X5_100", cv::aruco::DICT_5X5_100}, {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},   {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50}};
-  for (const auto& [n, d] : kNames) {
-    if (name == n) return d;
-  }
+  if (auto d = ArucoDictionary(name)) return *d;
   return InvalidArgument("--dictionary: unknown ArUco dictionary '" + name + "'; expected e.g. DICT_4X4_50, DICT_5X5_100, DICT_6X6_250");
 }
 

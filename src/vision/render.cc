@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "aruco_dictionary.h"
 #include "gaitlift/core/atomic_file.h"
 
 namespace gaitlift::vision {
@@ -31,15 +32,7 @@ class BoardTexture {
   explicit BoardTexture(const BoardSpec& b) : b_(b) {
     if (b.kind == BoardSpec::Kind::kCharuco) {
       const int px_per_square = 100;
-      auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
-      static const std::pair<const char*, int> kNames[] = {{"DICT_4X4_50", cv::aruco::DICT_4X4_50}, {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-                                                           {"DICT_4X4_250", cv::aruco::DICT_4X4_250}, {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
-                                                           {"DICT_5X5_100", cv::aruco::DICT_5X5_100}, {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
-                                                           {"DICT_6X6_50", cv::aruco::DICT_6X6_50}, {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
-                                                           {"DICT_7X7_50", cv::aruco::DICT_7X7_50}};
-      for (const auto& [n, d] : kNames) {
-        if (b.dictionary == n) dict = cv::aruco::getPredefinedDictionary(d);
-      }
+      auto dict = cv::aruco::getPredefinedDictionary(ArucoDictionary(b.dictionary).value_or(cv::aruco::DICT_4X4_50));
       auto board = cv::aruco::CharucoBoard::create(b.cols, b.rows, static_cast<float>(b.square_m),
                                                    static_cast<float>(b.marker_m), dict);
       board->draw(cv::Size(b.cols * px_per_square, b.rows * px_per_square), charuco_, 0, 1);
