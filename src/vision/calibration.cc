@@ -56,7 +56,8 @@ bool Detect(const cv::Mat& grey, const BoardSpec& b, View* v) {
   std::vector<int> charuco_ids;
   cv::aruco::interpolateCornersCharuco(marker_corners, ids, grey, board, charuco, charuco_ids);
   if (charuco.size() < 8) return false;
-  cv::cornerSubPix(grey, charuco, cv::Size(5, 5), cv::Size(-1, -1),
+  // A small window: the markers' edges lie close to the corners.
+  cv::cornerSubPix(grey, charuco, cv::Size(3, 3), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 100, 1e-4));
   for (size_t i = 0; i < charuco.size(); ++i) {
     const auto& c = corners[static_cast<size_t>(charuco_ids[i])];

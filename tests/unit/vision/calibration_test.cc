@@ -93,8 +93,9 @@ TEST(Calibration, CharucoViewsRecoverIntrinsicsAndDistortion) {
   b.square_m = 0.035;
   b.marker_m = 0.026;
   // ChArUco corners on these renders come back with ~0.18 px RMS (the
-  // chessboard's 0.06): within 1.5 %, and its distortion within 1 px.
-  CheckCalibration(b, "charuco", 25, 0.015, 1.0);
+  // chessboard's 0.06; the markers sit close to the corners): measured
+  // within 0.4 % and its distortion within 0.26 px; asserted at 1 % / 0.5 px.
+  CheckCalibration(b, "charuco", 25, 0.01, 0.5);
 }
 
 TEST(Calibration, BoardVideoIsSampledIntoViews) {
