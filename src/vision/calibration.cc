@@ -157,11 +157,9 @@ StatusOr<CalibrationResult> CalibrateCamera(const std::vector<std::string>& inpu
     if (!std::filesystem::is_regular_file(in)) return IoError(in + ": no such file");
     if (IsVideo(in)) {
       cv::VideoCapture cap;
-      {
-        QuietOpenCv quiet;
-        cap.open(in);
+      if (!OpenVideo(&cap, in)) {
+        return InvalidArgument(in + ": OpenCV cannot open this video (expected e.g. an MJPG AVI or MP4)");
       }
-      if (!cap.isOpened()) return InvalidArgument(in + ": OpenCV cannot open this video (expected e.g. an MJPG AVI or MP4)");
       const int frames = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_COUNT));
       const int step = std::max(1, frames / o.max_video_frames);
       cv::Mat frame;

@@ -73,11 +73,9 @@ StatusOr<Tracks2d> TrackMarkers(const std::string& video, const MarkerTrackOptio
   GAITLIFT_RETURN_IF_ERROR(o.Validate());
   if (!std::filesystem::is_regular_file(video)) return IoError(video + ": no such file");
   cv::VideoCapture cap;
-  {
-    QuietOpenCv quiet;
-    cap.open(video);
+  if (!OpenVideo(&cap, video)) {
+    return InvalidArgument(video + ": OpenCV cannot open this video (expected e.g. an MJPG AVI or MP4)");
   }
-  if (!cap.isOpened()) return InvalidArgument(video + ": OpenCV cannot open this video (expected e.g. an MJPG AVI or MP4)");
   double fps = cap.get(cv::CAP_PROP_FPS);
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;
   const size_t total = static_cast<size_t>(std::max(0.0, cap.get(cv::CAP_PROP_FRAME_COUNT)));

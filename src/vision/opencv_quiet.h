@@ -34,3 +34,23 @@ class QuietOpenCv {
 };
 
 }  // namespace gaitlift::vision
+
+#include <opencv2/videoio.hpp>
+#include <string>
+
+namespace gaitlift::vision {
+
+// Opens a video file with FFmpeg, else OpenCV's own MJPG reader: never the
+// GStreamer or camera backends (they probe devices and leak in doing so).
+inline bool OpenVideo(cv::VideoCapture* cap, const std::string& path) {
+  QuietOpenCv quiet;
+  for (int api : {cv::CAP_FFMPEG, cv::CAP_OPENCV_MJPEG}) {
+    try {
+      if (cap->open(path, api) && cap->isOpened()) return true;
+    } catch (const cv::Exception&) {
+    }
+  }
+  return false;
+}
+
+}  // namespace gaitlift::vision

@@ -211,11 +211,7 @@ StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::Ca
   cv::VideoCapture cap;
   if (!o.video.empty()) {
     if (!std::filesystem::is_regular_file(o.video)) return IoError(o.video + ": no such file (--video)");
-    {
-      QuietOpenCv quiet;
-      cap.open(o.video);
-    }
-    if (!cap.isOpened()) return InvalidArgument(o.video + ": OpenCV cannot open this video (--video)");
+    if (!OpenVideo(&cap, o.video)) return InvalidArgument(o.video + ": OpenCV cannot open this video (--video)");
   }
   double fps = 30.0;
   if (n > 1 && std::isfinite(joints.times_s[0]) && std::isfinite(joints.times_s[n - 1]) && joints.times_s[n - 1] > joints.times_s[0]) {
