@@ -49,8 +49,8 @@ void DrawTracked(cv::Mat* img, const Tracks2d& t, size_t f, double s) {
   for (int k = 0; k < kNumJoints; ++k) {
     const Observation2d& o = t.points[f][static_cast<size_t>(k)];
     if (!o.valid()) continue;
-    const cv::Point c(static_cast<int>(std::lround(o.x_px * 16)), static_cast<int>(std::lround(o.y_px * 16)));
-    cv::drawMarker(*img, cv::Point(c.x / 16, c.y / 16), cv::Scalar(0, 255, 255), cv::MARKER_CROSS,
+    cv::drawMarker(*img, cv::Point(static_cast<int>(std::lround(o.x_px)), static_cast<int>(std::lround(o.y_px))),
+                   cv::Scalar(0, 255, 255), cv::MARKER_CROSS,
                    static_cast<int>(std::lround(9 * s)), std::max(1, static_cast<int>(std::lround(s))));
   }
 }
@@ -227,7 +227,7 @@ StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::Ca
   }
   const int sheet_n = o.sheet_columns * o.sheet_rows;
   std::vector<size_t> sheet_frames;
-  for (int k = 0; k < sheet_n; ++k) sheet_frames.push_back(n == 1 ? 0 : static_cast<size_t>(std::lround(static_cast<double>(k) * (n - 1) / (sheet_n - 1))));
+  for (int k = 0; k < sheet_n; ++k) sheet_frames.push_back(n == 1 ? 0 : static_cast<size_t>(std::lround(static_cast<double>(k) * (n - 1) / std::max(1, sheet_n - 1))));
   const cv::Size cell(size.width / 2, size.height / 2);
   cv::Mat sheet(cell.height * o.sheet_rows, cell.width * o.sheet_columns, CV_8UC3, cv::Scalar(0, 0, 0));
   long long video_frame = -1;
@@ -282,8 +282,7 @@ StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::Ca
        {{&a.knee_flexion_deg[0], kLeft}, {&a.knee_flexion_deg[1], kRight}}, "deg");
   GAITLIFT_RETURN_IF_ERROR(WritePng(files.angles, plots));
 
-  // Trajectories: height (y) and sideways (x) of hip, knee, ankle against
-  // the forward distance z... as functions of time, per coordinate.
+  // Trajectories: x, y (height) and z of hip, knee and ankle against time, a plot per coordinate.
   cv::Mat traj(960, 900, CV_8UC3, cv::Scalar(255, 255, 255));
   const char* axes[3] = {"x (m)", "y, height (m)", "z (m)"};
   for (int c = 0; c < 3; ++c) {

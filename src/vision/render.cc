@@ -127,9 +127,8 @@ std::vector<BoardPose> SpreadBoardPoses(const camera::CameraModel& cam, const Bo
   std::vector<BoardPose> poses;
   const int nc = board.kind == BoardSpec::Kind::kChessboard ? board.cols - 1 : board.cols;
   const int nr = board.kind == BoardSpec::Kind::kChessboard ? board.rows - 1 : board.rows;
-  const double off = board.kind == BoardSpec::Kind::kChessboard ? 0.0 : 0.0;
-  const Eigen::Vector3d half(off + 0.5 * nc * board.square_m, off + 0.5 * nr * board.square_m, 0);
-  // Distance where the board spans about half the image width.
+  const Eigen::Vector3d half(0.5 * nc * board.square_m, 0.5 * nr * board.square_m, 0);
+  // Distance where the board spans about 40 % of the image width.
   const double span = (nc + 2) * board.square_m;
   const double base = cam.fx_px * span / (0.4 * cam.image_width_px);
   for (int k = 0; k < count; ++k) {
