@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <sstream>
 
@@ -24,8 +25,11 @@ const Observation2d& Pick(const Tracks2d& t, size_t f, int left, int leg, int sw
 }
 
 // Viterbi over the labelling states shared by the joint pairs `lefts` (their
-// left indices); returns the state per frame.
-std::vector<unsigned char> BestLabelling(const Tracks2d& t, const std::vector<int>& lefts, const SwapRepairOptions& o) {
+// left indices); returns the state per frame and sets *scale to the median
+// squared acceleration (0 when there is too little to go on).
+std::vector<unsigned char> BestLabelling(const Tracks2d& t, const std::vector<int>& lefts, const SwapRepairOptions& o,
+                                         double* scale_out) {
+  *scale_out = 0.0;
   const size_t n = t.num_frames();
   std::vector<unsigned char> state(n, 0);
   if (n < 3) return state;
@@ -45,6 +49,7 @@ std::vector<unsigned char> BestLabelling(const Tracks2d& t, const std::vector<in
   if (a2.size() < 4) return state;
   std::nth_element(a2.begin(), a2.begin() + static_cast<long>(a2.size() / 2), a2.end());
   const double scale = std::max(a2[a2.size() / 2], 0.25);  // At least (0.5 px)^2: tracker noise.
+  *scale_out = scale;
   const double per = static_cast<double>(lefts.size());
   const double lambda = o.switch_cost * scale * per, mu = o.swapped_frame_cost * scale * per;
   const double cap = o.accel_cap * scale;
@@ -89,6 +94,42 @@ std::vector<unsigned char> BestLabelling(const Tracks2d& t, const std::vector<in
   return state;
 }
 
+// A run where the two sides stay about as close as the tracking noise
+// (hips seen from the side) cannot be told from its mirror and changes
+// nothing that matters: it is left alone. For white noise of sigma the
+// median squared acceleration is 6 sigma^2 times the median of a
+// chi-square with two degrees of freedom (1.386). Two noisy points that
+// coincide are 1.77 sigma apart on average (Rayleigh, sd 0.93 sigma): a
+// run of k frames must be apart by more than that plus 5 standard errors.
+void DropIndistinctRuns(const Tracks2d& t, const std::vector<int>& group, double scale,
+                        std::vector<unsigned char>* state) {
+  const size_t n = t.num_frames();
+  const double sigma_px = std::sqrt(scale / (6.0 * 1.386));
+  for (size_t f = 0; f < n;) {
+    if (!(*state)[f]) {
+      ++f;
+      continue;
+    }
+    size_t e = f;
+    while (e + 1 < n && (*state)[e + 1]) ++e;
+    double sum = 0;
+    int count = 0;
+    for (size_t g = f; g <= e; ++g) {
+      for (int l : group) {
+        const Observation2d &a = t.points[g][l], &b = t.points[g][l + 5];
+        if (!a.valid() || !b.valid()) continue;
+        sum += std::hypot(a.x_px - b.x_px, a.y_px - b.y_px);
+        ++count;
+      }
+    }
+    const double frames = static_cast<double>(count) / static_cast<double>(group.size());
+    if (count == 0 || sum / count < sigma_px * (1.77 + 5.0 * 0.93 / std::sqrt(frames))) {
+      std::fill(state->begin() + static_cast<long>(f), state->begin() + static_cast<long>(e) + 1, 0);
+    }
+    f = e + 1;
+  }
+}
+
 }  // namespace
 
 std::string SwapRepairReport::Summary(const Tracks2d& tracks) const {
@@ -121,7 +162,9 @@ void RepairLeftRightSwaps(Tracks2d* tracks, const SwapRepairOptions& options, Sw
   // their evidence), then each joint on its own for what is left.
   std::vector<std::vector<unsigned char>> swapped(kNumJoints, std::vector<unsigned char>(n, 0));
   auto apply = [&](const std::vector<int>& group) {
-    const std::vector<unsigned char> state = BestLabelling(*tracks, group, options);
+    double scale = 0;
+    std::vector<unsigned char> state = BestLabelling(*tracks, group, options, &scale);
+    DropIndistinctRuns(*tracks, group, scale, &state);
     for (size_t f = 0; f < n; ++f) {
       if (!state[f]) continue;
       for (int l : group) {

@@ -438,8 +438,12 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ToeOutPrior, 2, kG>(
                                new model::ToeOutPrior{7.0 * M_PI / 180.0, 1.0 / (10.0 * M_PI / 180.0)}),
                            nullptr, glob);
+  // The pelvis width is barely observed (side on, the hips overlap) and
+  // left loose (0.03 of the leg) the fit widened it by 10-35 %; held to the
+  // anthropometric ratio within 0.005 of the leg, MPJPE at 2 px fell from
+  // 36-47 to 27-37 mm on the straight walks (1 px: 17-27 mm, from 16-30).
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::PelvisPrior, 1, kG>(
-                               new model::PelvisPrior{kHalfPelvisPerLeg, 1.0 / 0.03}),
+                               new model::PelvisPrior{kHalfPelvisPerLeg, 1.0 / 0.005}),
                            nullptr, glob);
   const bool floor = in_.world_from_extrinsics && in_.legs[0] && in_.legs[1];
   if (floor) {
@@ -661,9 +665,14 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   out.quality.assign(n, FrameQuality());
   out.has_joint = results[0]->has_joint;
   double sum2 = 0, count = 0;
-  const size_t frames = report->frames;
+  // The caller's fields (frames, where scale and world come from, warnings)
+  // stay; the solver's come from the segments.
+  ReconstructionReport caller = std::move(*report);
   *report = reports[0];
-  report->frames = frames;
+  report->frames = caller.frames;
+  report->scale_source = std::move(caller.scale_source);
+  report->world_source = std::move(caller.world_source);
+  report->warnings = std::move(caller.warnings);
   report->observations = report->filled = report->outliers = report->windows = 0;
   int plane_base = 0;
   for (size_t k = 0; k < segs.size(); ++k) {

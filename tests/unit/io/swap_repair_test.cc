@@ -72,6 +72,27 @@ TEST(SwapRepair, CleanTracksAreLeftAlone) {
   }
 }
 
+// Hips seen exactly from the side project to the same point: 10,000 frames
+// of the two hips on one smooth path with independent 1 px noise must give
+// no "repair" (before the separation test, about one a thousand frames).
+TEST(SwapRepair, CoincidentHipsAreNotSwapped) {
+  Tracks2d t;
+  const size_t n = 10000;
+  t.Resize(n);
+  t.has_joint[JointIndex(Joint::kLHip)] = t.has_joint[JointIndex(Joint::kRHip)] = true;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (size_t f = 0; f < n; ++f) {
+    t.frames[f] = static_cast<long long>(f);
+    t.times_s[f] = static_cast<double>(f) / 30.0;
+    const double x = 320 + 100 * std::sin(f / 300.0), y = 200 + 4 * std::sin(f * 2 * M_PI / 17.0);
+    for (Joint j : {Joint::kLHip, Joint::kRHip}) t.at(f, j) = {x + noise(rng), y + noise(rng), 1.0};
+  }
+  SwapRepairReport report;
+  RepairLeftRightSwaps(&t, SwapRepairOptions(), &report);
+  EXPECT_TRUE(report.runs.empty()) << report.Summary(t);
+}
+
 struct SwapCase {
   double noise_px;
   size_t min_len, max_len;  // Frames a swap lasts (cut at the next crossing).

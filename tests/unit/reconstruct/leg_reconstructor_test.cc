@@ -97,6 +97,32 @@ TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
   EXPECT_GT(report.outliers, 10u);
 }
 
+// Long inputs are solved in overlapping segments: the stitched result is as
+// accurate as one solve and the summary still says where scale and world come from.
+TEST(RobustSolver, SegmentsStitchAndKeepTheSummary) {
+  const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
+  LegReconstructorOptions o;
+  o.thigh_m = s.thigh;
+  o.shank_m = s.shank;
+  o.segment_s = 2.5;  // 6.5 s at 30 fps: four segments of 75 frames, 30 overlapping.
+  ReconstructionReport report;
+  auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+  ASSERT_TRUE(est.ok()) << est.status().message();
+  EXPECT_NE(report.message.find("segments"), std::string::npos) << report.message;
+  EXPECT_EQ(report.frames, s.tracks.num_frames());
+  EXPECT_EQ(report.scale_source, "given limb lengths");
+  EXPECT_EQ(report.world_source, "camera extrinsics");
+  auto e = Evaluate(s.truth, *est);
+  ASSERT_TRUE(e.ok());
+  EXPECT_LT(e->overall.mpjpe_mm, 30.0);
+  for (size_t f = 0; f < est->num_frames(); ++f) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (!est->has_joint[j]) continue;
+      ASSERT_TRUE(est->positions[f][j].allFinite()) << f;
+    }
+  }
+}
+
 TEST(RobustSolver, FloorGivesTheScaleWhenLimbLengthsAreUnknown) {
   const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 0.5, 90.0);
   ReconstructionReport report;
