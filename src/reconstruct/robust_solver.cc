@@ -328,50 +328,46 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
   ceres::Problem::Options po;
   ceres::Problem problem(po);
   const double inv_px = 1.0 / o_.noise_px;
-  ceres::LossFunction* loss = new ceres::CauchyLoss(o_.robust_loss_px / o_.noise_px);
+  const double cauchy_c = o_.robust_loss_px / o_.noise_px;
   double* glob = s->glob.data();
   size_t observations = 0;
+  // Toe and heel angles enter only where the input has the point; a foot
+  // point the input lacks keeps its block out of the problem.
+  const bool use_toe = feet && in_.toe, use_heel = feet && in_.heel, use_feet = use_toe || use_heel;
 
   for (int f = 0; f < n_; ++f) {
     const int ka = win_.Index(f), kb = win_.Next(f);
     double* wa = s->win[ka].data();
     double* wb = s->win[kb].data();
-    const double w = win_.Weight(f);
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
       const LegJoints lj = LegOf(static_cast<Side>(side));
-      auto obs = [&](Joint j) {
-        const Eigen::Vector2d& p = in_.pixels[f][JointIndex(j)];
-        return model::Observation{&cam_, p.x(), p.y(), inv_px, w, side};
-      };
+      const Joint points[model::kNumLegPoints] = {lj.hip, lj.knee, lj.ankle, lj.toe, lj.heel};
+      const bool wanted[model::kNumLegPoints] = {true, true, true, use_toe, use_heel};
+      model::LegObservations<true> o{&cam_, win_.Weight(f), side, inv_px, cauchy_c * cauchy_c, {}, {}};
+      int seen = 0;
+      for (int k = 0; k < model::kNumLegPoints; ++k) {
+        o.seen[k] = wanted[k] && Obs(f, points[k]);
+        if (!o.seen[k]) continue;
+        const Eigen::Vector2d& p = in_.pixels[f][JointIndex(points[k])];
+        o.uv[2 * k] = p.x();
+        o.uv[2 * k + 1] = p.y();
+        ++seen;
+      }
+      if (seen == 0) continue;
+      observations += static_cast<size_t>(seen);
       double* mid = s->mid[f].data();
       double* leg = s->leg[side][f].data();
-      if (Obs(f, lj.hip)) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::HipCost, 2, kM, kW, kW, kG>(
-                                     new model::HipCost{obs(lj.hip)}),
-                                 loss, mid, wa, wb, glob);
-        ++observations;
-      }
-      if (Obs(f, lj.knee)) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::KneeCost, 2, kM, 2, kW, kW, kG>(
-                                     new model::KneeCost{obs(lj.knee)}),
-                                 loss, mid, leg, wa, wb, glob);
-        ++observations;
-      }
-      if (Obs(f, lj.ankle)) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleCost, 2, kM, 2, kW, kW, kG>(
-                                     new model::AnkleCost{obs(lj.ankle)}),
-                                 loss, mid, leg, wa, wb, glob);
-        ++observations;
-      }
-      const Joint points[2] = {lj.toe, lj.heel};
-      const bool use[2] = {feet && in_.toe, feet && in_.heel};
-      for (int q = 0; q < 2; ++q) {
-        if (!use[q] || !Obs(f, points[q])) continue;
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootCost, 2, kM, 2, 1, kW, kW, kG>(
-                                     new model::FootCost{obs(points[q]), q}),
-                                 loss, mid, leg, &s->foot[side][q][f], wa, wb, glob);
-        ++observations;
+      if (use_feet) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<model::LegObservations<true>, 10, kM, 2, 1, 1, kW, kW, kG>(
+                new model::LegObservations<true>(o)),
+            nullptr, mid, leg, &s->foot[side][0][f], &s->foot[side][1][f], wa, wb, glob);
+      } else {
+        model::LegObservations<false> o3{o.cam, o.w, o.side, o.inv_sigma, o.cauchy_c2, o.uv, o.seen};
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::LegObservations<false>, 6, kM, 2, kW, kW, kG>(
+                                     new model::LegObservations<false>(o3)),
+                                 nullptr, mid, leg, wa, wb, glob);
       }
     }
   }
@@ -472,6 +468,15 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
   if (!feet) fixed.push_back(model::kHalfWidth);
   if (!floor) fixed.push_back(model::kAnkleHeight);
   if (!fixed.empty()) problem.SetManifold(glob, new ceres::SubsetManifold(model::kNumGlobals, fixed));
+  if (use_feet && !(use_toe && use_heel)) {
+    const int unused = use_toe ? 1 : 0;
+    for (int side = 0; side < 2; ++side) {
+      for (int f = 0; f < n_; ++f) {
+        double* p = &s->foot[side][unused][f];
+        if (problem.HasParameterBlock(p)) problem.SetParameterBlockConstant(p);
+      }
+    }
+  }
   for (int side = 0; side < 2; ++side) {
     if (in_.legs[side]) continue;
     for (int f = 0; f < n_; ++f) {
@@ -481,6 +486,8 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  if (getenv("GL_LIB")) so.sparse_linear_algebra_library_type = static_cast<ceres::SparseLinearAlgebraLibraryType>(atoi(getenv("GL_LIB")));
+  if (getenv("GL_POST")) so.use_postordering = true;
   so.max_num_iterations = o_.max_iterations;
   so.num_threads = 1;  // Threads work across segments; one solve is sequential, so bytes never depend on them.
   // Measured on the six walking clips at 1 px (side and 60 deg): 1e-6 / 1e-7
@@ -490,6 +497,7 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  if (getenv("GL_DBG")) fprintf(stderr, "%s\n", summary.FullReport().c_str());
   report->termination = summary.termination_type == ceres::CONVERGENCE ? ReconstructionReport::Termination::kConverged
                         : summary.IsSolutionUsable() ? ReconstructionReport::Termination::kNoConvergence
                                                      : ReconstructionReport::Termination::kFailure;

@@ -116,53 +116,81 @@ struct Pinhole {
   }
 };
 
-struct Observation {
+// Cauchy-robust scaling of one point's 2-vector residual r (in sigmas):
+// r * sqrt(rho(s) / s) with s = |r|^2 and rho(s) = c^2 log(1 + s / c^2), so
+// that the squared norm of the result is rho(s) (Ceres's CauchyLoss, applied
+// per point inside a block that holds several).
+template <typename T>
+void CauchyScale(double c2, T* r) {
+  using std::log;
+  using std::sqrt;
+  const T s = r[0] * r[0] + r[1] * r[1];
+  const T x = s / c2;
+  // log(1 + x) / x, by its series where x is tiny.
+  const T g = x < 1e-6 ? T(1.0) - x * 0.5 + x * x / 3.0 : log(T(1.0) + x) / x;
+  const T k = sqrt(g);
+  r[0] *= k;
+  r[1] *= k;
+}
+
+// The points of one leg observed in one frame: hip, knee, ankle and, with
+// kFeet, toe and heel (a missing one gives zero residuals). One block per leg
+// and frame: the leg's frame and chain are computed once for all its points.
+enum LegPoint { kPointHip = 0, kPointKnee = 1, kPointAnkle = 2, kPointToe = 3, kPointHeel = 4, kNumLegPoints = 5 };
+
+template <bool kFeet>
+struct LegObservations {
+  static constexpr int kPoints = kFeet ? 5 : 3;
+  static constexpr int kResiduals = 2 * kPoints;
   const Pinhole* cam;
-  double u, v, inv_sigma, w;  // w: window interpolation weight.
+  double w;  // Window interpolation weight.
   int side;
-};
+  double inv_sigma;
+  double cauchy_c2;  // Squared Cauchy scale, in sigmas.
+  std::array<double, 2 * kNumLegPoints> uv;
+  std::array<bool, kNumLegPoints> seen;
 
-struct HipCost {
-  Observation o;
   template <typename T>
-  bool operator()(const T* mid, const T* wa, const T* wb, const T* glob, T* r) const {
-    const Frame<T> fr = LegFrame(mid, wa, wb, o.w, o.side);
-    o.cam->Residual(Hip(mid, fr, glob, o.side), o.u, o.v, o.inv_sigma, r);
-    return true;
+  void Point(const Vec3<T>& p, int k, T* r) const {
+    if (!seen[k]) {
+      r[2 * k] = r[2 * k + 1] = T(0);
+      return;
+    }
+    cam->Residual(p, uv[2 * k], uv[2 * k + 1], inv_sigma, r + 2 * k);
+    CauchyScale(cauchy_c2, r + 2 * k);
   }
-};
 
-struct KneeCost {
-  Observation o;
+  // Hip, knee and ankle of the leg.
+  template <typename T>
+  void Chain(const T* mid, const T* leg, const T* wa, const T* wb, const T* glob, Frame<T>* fr, Vec3<T>* ankle,
+             T* r) const {
+    *fr = LegFrame(mid, wa, wb, w, side);
+    const Vec3<T> hip = Hip(mid, *fr, glob, side);
+    const Vec3<T> knee = Knee(hip, *fr, leg, glob);
+    *ankle = Ankle(knee, *fr, leg, glob);
+    Point(hip, kPointHip, r);
+    Point(knee, kPointKnee, r);
+    Point(*ankle, kPointAnkle, r);
+  }
+
   template <typename T>
   bool operator()(const T* mid, const T* leg, const T* wa, const T* wb, const T* glob, T* r) const {
-    const Frame<T> fr = LegFrame(mid, wa, wb, o.w, o.side);
-    o.cam->Residual(Knee(Hip(mid, fr, glob, o.side), fr, leg, glob), o.u, o.v, o.inv_sigma, r);
+    static_assert(!kFeet);
+    Frame<T> fr;
+    Vec3<T> ankle;
+    Chain(mid, leg, wa, wb, glob, &fr, &ankle, r);
     return true;
   }
-};
 
-struct AnkleCost {
-  Observation o;
   template <typename T>
-  bool operator()(const T* mid, const T* leg, const T* wa, const T* wb, const T* glob, T* r) const {
-    const Frame<T> fr = LegFrame(mid, wa, wb, o.w, o.side);
-    const Vec3<T> knee = Knee(Hip(mid, fr, glob, o.side), fr, leg, glob);
-    o.cam->Residual(Ankle(knee, fr, leg, glob), o.u, o.v, o.inv_sigma, r);
-    return true;
-  }
-};
-
-// Toe (point 0) or heel (point 1), at an absolute angle in the leg plane.
-struct FootCost {
-  Observation o;
-  int point;
-  template <typename T>
-  bool operator()(const T* mid, const T* leg, const T* foot, const T* wa, const T* wb, const T* glob, T* r) const {
-    const Frame<T> fr = LegFrame(mid, wa, wb, o.w, o.side);
-    const Vec3<T> ankle = Ankle(Knee(Hip(mid, fr, glob, o.side), fr, leg, glob), fr, leg, glob);
-    const Vec3<T> p = ankle + FootDirection(fr, foot[0], glob, o.side) * glob[kToeLength + point];
-    o.cam->Residual(p, o.u, o.v, o.inv_sigma, r);
+  bool operator()(const T* mid, const T* leg, const T* toe, const T* heel, const T* wa, const T* wb, const T* glob,
+                  T* r) const {
+    static_assert(kFeet);
+    Frame<T> fr;
+    Vec3<T> ankle;
+    Chain(mid, leg, wa, wb, glob, &fr, &ankle, r);
+    Point(Vec3<T>(ankle + FootDirection(fr, toe[0], glob, side) * glob[kToeLength]), kPointToe, r);
+    Point(Vec3<T>(ankle + FootDirection(fr, heel[0], glob, side) * glob[kHeelLength]), kPointHeel, r);
     return true;
   }
 };
