@@ -486,8 +486,6 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  if (getenv("GL_LIB")) so.sparse_linear_algebra_library_type = static_cast<ceres::SparseLinearAlgebraLibraryType>(atoi(getenv("GL_LIB")));
-  if (getenv("GL_POST")) so.use_postordering = true;
   so.max_num_iterations = o_.max_iterations;
   so.num_threads = 1;  // Threads work across segments; one solve is sequential, so bytes never depend on them.
   // Measured on the six walking clips at 1 px (side and 60 deg): 1e-6 / 1e-7
@@ -497,7 +495,6 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  if (getenv("GL_DBG")) fprintf(stderr, "%s\n", summary.FullReport().c_str());
   report->termination = summary.termination_type == ceres::CONVERGENCE ? ReconstructionReport::Termination::kConverged
                         : summary.IsSolutionUsable() ? ReconstructionReport::Termination::kNoConvergence
                                                      : ReconstructionReport::Termination::kFailure;
