@@ -1,6 +1,7 @@
 #include "gaitlift/reconstruct/leg_reconstructor.h"
 
 #include <algorithm>
+#include <utility>
 #include <chrono>
 #include <cmath>
 
@@ -26,6 +27,21 @@ Status LegReconstructorOptions::Validate() const {
   if (max_iterations < 1) return InvalidArgument("--max-iterations: must be >= 1");
   if (num_threads < 1) return InvalidArgument("--threads: must be >= 1");
   if (!(segment_s >= 2.0) || !std::isfinite(segment_s)) return InvalidArgument("--segment: must be at least 2 seconds");
+  const std::pair<const char*, double> sigmas[] = {
+      {"--robust-loss-px", robust_loss_px},        {"--prior-tilt-deg", max_tilt_deg},
+      {"--prior-leg-yaw-deg", leg_yaw_deg},        {"--prior-pelvis-yaw-deg", pelvis_yaw_deg},
+      {"--prior-pelvis-roll-deg", pelvis_roll_deg}, {"--prior-hip-accel", hip_accel_m_s2},
+      {"--prior-joint-accel", joint_accel_rad_s2}, {"--prior-floor-m", floor_sigma_m},
+      {"--prior-floor-change-m", floor_change_m}};
+  for (const auto& [flag, v] : sigmas) {
+    if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(std::string(flag) + ": must be a number > 0");
+  }
+  if (!(travel_heading_deg >= 0) || !std::isfinite(travel_heading_deg)) {
+    return InvalidArgument("--prior-travel-deg: must be a number >= 0 (0 = off)");
+  }
+  if (!(stance_slip_m_s >= 0) || !std::isfinite(stance_slip_m_s)) {
+    return InvalidArgument("--prior-stance-slip: must be a number >= 0 (0 = off)");
+  }
   return Status::Ok();
 }
 

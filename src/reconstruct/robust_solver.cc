@@ -70,6 +70,7 @@ struct State {
   std::vector<double> foot[2][2];  // [side][toe, heel]
   std::vector<std::array<double, kW>> win;
   std::array<double, model::kNumGlobals> glob{};  // Toe-out starts at 0.
+  std::vector<unsigned char> stance[2];           // Per frame: the ankle is taken to stand (from the previous stage).
 };
 
 class RobustSolver {
@@ -110,6 +111,9 @@ class RobustSolver {
   // Stage 0: the gross pose with the feet left out and stiff priors; stage 1: everything.
   void BuildAndSolve(State* s, ReconstructionReport* report, int stage);
   void InitialiseFeet(State* s) const;
+  // Marks the stance ankles of the current estimate: the lower ankle of a
+  // frame (and both in double support), kept where it lasts >= 3 frames.
+  void FindStance(State* s) const;
   JointTrajectories3d Output(const State& s, ReconstructionReport* report) const;
 
   const SolverInput& in_;
@@ -309,6 +313,34 @@ void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
 
 void RobustSolver::InitialiseFeet(State* s) const { InitialiseAngles(s, true); }
 
+void RobustSolver::FindStance(State* s) const {
+  std::vector<double> y[2] = {std::vector<double>(n_, kNaN), std::vector<double>(n_, kNaN)};
+  for (int f = 0; f < n_; ++f) {
+    for (int side = 0; side < 2; ++side) {
+      if (!in_.legs[side]) continue;
+      const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
+                                               s->win[win_.Next(f)].data(), win_.Weight(f), side);
+      const Eigen::Vector3d hip = model::Hip(s->mid[f].data(), fr, s->glob.data(), side);
+      const Eigen::Vector3d knee = model::Knee(hip, fr, s->leg[side][f].data(), s->glob.data());
+      y[side][f] = model::Ankle(knee, fr, s->leg[side][f].data(), s->glob.data()).y();
+    }
+  }
+  const double margin = 0.03 * leg_;
+  for (int side = 0; side < 2; ++side) {
+    std::vector<unsigned char>& st = s->stance[side];
+    st.assign(n_, 0);
+    if (!in_.legs[side] || !in_.legs[1 - side]) continue;
+    for (int f = 0; f < n_; ++f) st[f] = y[side][f] <= std::min(y[0][f], y[1][f]) + margin;
+    // Runs shorter than 3 frames are crossings, not stance.
+    for (int f = 0; f < n_;) {
+      int e = f;
+      while (e < n_ && st[e] == st[f]) ++e;
+      if (st[f] && e - f < 3) std::fill(st.begin() + f, st.begin() + e, 0);
+      f = e;
+    }
+  }
+}
+
 double RobustSolver::MeanKneeFlexion(const State& s) const {
   double sum = 0;
   int count = 0;
@@ -393,6 +425,24 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<1>, 1, 1, 1, 1>(
                                      new model::SecondDifference<1>{{inv_ang}}),
                                  nullptr, &s->foot[side][q][f - 1], &s->foot[side][q][f], &s->foot[side][q][f + 1]);
+      }
+    }
+  }
+  // Stance ankles stay put (found from the previous stage); Cauchy, so a
+  // wrong stance label costs little.
+  if (feet && o_.stance_slip_m_s > 0) {
+    const double inv_slip = 1.0 / (o_.stance_slip_m_s * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
+    ceres::LossFunction* slip_loss = new ceres::CauchyLoss(1.0);
+    for (int side = 0; side < 2; ++side) {
+      if (s->stance[side].empty()) continue;
+      for (int f = 0; f + 1 < n_; ++f) {
+        if (!s->stance[side][f] || !s->stance[side][f + 1]) continue;
+        const int ka = win_.Index(f);
+        const double w0 = win_.Weight(f), w1 = static_cast<double>(f + 1 - ka * win_.step) / win_.step;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleSlip, 2, kM, kM, 2, 2, kW, kW, kG>(
+                                     new model::AnkleSlip{w0, w1, side, inv_slip}),
+                                 slip_loss, s->mid[f].data(), s->mid[f + 1].data(), s->leg[side][f].data(),
+                                 s->leg[side][f + 1].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
       }
     }
   }
@@ -578,9 +628,10 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
 
 StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
   Initialise();
-  if (in_.toe || in_.heel) {
+  if (in_.toe || in_.heel || o_.stance_slip_m_s > 0) {
     BuildAndSolve(&state_, report, 0);
     InitialiseFeet(&state_);
+    FindStance(&state_);
   }
   BuildAndSolve(&state_, report, 1);
   if (report->termination == ReconstructionReport::Termination::kFailure) {

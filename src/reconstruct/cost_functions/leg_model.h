@@ -293,6 +293,24 @@ struct PelvisPrior {
   }
 };
 
+// A stance ankle stays where it is: its horizontal displacement from frame
+// f to f + 1 (both between the windows a and b: frame f + 1 at weight w1 <= 1).
+struct AnkleSlip {
+  double w0, w1;
+  int side;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* mid0, const T* mid1, const T* leg0, const T* leg1, const T* wa, const T* wb, const T* glob,
+                  T* r) const {
+    const Frame<T> f0 = LegFrame(mid0, wa, wb, w0, side), f1 = LegFrame(mid1, wa, wb, w1, side);
+    const Vec3<T> a0 = Ankle(Knee(Hip(mid0, f0, glob, side), f0, leg0, glob), f0, leg0, glob);
+    const Vec3<T> a1 = Ankle(Knee(Hip(mid1, f1, glob, side), f1, leg1, glob), f1, leg1, glob);
+    r[0] = (a1[0] - a0[0]) * inv_sigma;
+    r[1] = (a1[2] - a0[2]) * inv_sigma;
+    return true;
+  }
+};
+
 // The lower ankle of a frame stands on the floor (y = 0) at ankle height
 // ratio * leg length: scale from the floor when limb lengths are unknown.
 struct FloorCost {
