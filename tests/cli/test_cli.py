@@ -138,6 +138,15 @@ class Synth(CliTestCase):
         self.assertBadInput(["synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", out, "--units", "furlong"],
                             ["--units"], [out])
 
+    def test_bad_solver_priors(self):
+        # A prior of 0 or less would divide by zero inside the solver: refused, naming the flag.
+        good = self.write("t.csv", "frame,time,LHip_x,LHip_y,LKnee_x,LKnee_y,LAnkle_x,LAnkle_y\n" +
+                          "".join(f"{f},{f / 30},{300 + f},200,{305 + f},260,{302 + f},320\n" for f in range(8)))
+        out = self.dir / "j.csv"
+        for flag, value in (("--prior-tilt-deg", "0"), ("--prior-hip-accel", "-3"), ("--robust-loss-px", "nan"),
+                            ("--prior-stance-slip", "-0.1"), ("--prior-travel-deg", "-1")):
+            self.assertBadInput(["reconstruct", good, "--camera", "paper", "-o", out, flag, value], [flag], [out])
+
 
 class TracksInput(CliTestCase):
     """Bad tracks CSVs through reconstruct and convert: exit 2, one line, no output."""
