@@ -431,18 +431,22 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
   // Stance ankles stay put (found from the previous stage); Cauchy, so a
   // wrong stance label costs little.
   if (feet && o_.stance_slip_m_s > 0) {
-    const double inv_slip = 1.0 / (o_.stance_slip_m_s * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
+    // Displacements over about 1/60 s (every frame up to 60 fps); measured on
+    // the 120 fps SFU walk, 1/60 s costs 0.4 mm MPJPE against every frame, 1/15 s 1.8 mm.
+    const int gap = std::max(1, static_cast<int>(std::lround(in_.fps / 60.0)));
+    const double inv_slip = 1.0 / (o_.stance_slip_m_s * dt * gap * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
     ceres::LossFunction* slip_loss = new ceres::CauchyLoss(1.0);
     for (int side = 0; side < 2; ++side) {
       if (s->stance[side].empty()) continue;
-      for (int f = 0; f + 1 < n_; ++f) {
-        if (!s->stance[side][f] || !s->stance[side][f + 1]) continue;
+      for (int f = 0; f + gap < n_; f += gap) {
+        if (!s->stance[side][f] || !s->stance[side][f + gap]) continue;
         const int ka = win_.Index(f);
-        const double w0 = win_.Weight(f), w1 = static_cast<double>(f + 1 - ka * win_.step) / win_.step;
+        const double w0 = win_.Weight(f), w1 = static_cast<double>(f + gap - ka * win_.step) / win_.step;
+        if (w1 > 1.0) continue;
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleSlip, 2, kM, kM, 2, 2, kW, kW, kG>(
                                      new model::AnkleSlip{w0, w1, side, inv_slip}),
-                                 slip_loss, s->mid[f].data(), s->mid[f + 1].data(), s->leg[side][f].data(),
-                                 s->leg[side][f + 1].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
+                                 slip_loss, s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
+                                 s->leg[side][f + gap].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
       }
     }
   }

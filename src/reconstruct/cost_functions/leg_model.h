@@ -293,8 +293,9 @@ struct PelvisPrior {
   }
 };
 
-// A stance ankle stays where it is: its horizontal displacement from frame
-// f to f + 1 (both between the windows a and b: frame f + 1 at weight w1 <= 1).
+// A stance ankle stays where it is: its horizontal displacement from a
+// frame to a later one, both between the windows a and b (at weights w0 and
+// w1 <= 1).
 struct AnkleSlip {
   double w0, w1;
   int side;
