@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <utility>
 
 #include "gaitlift/reconstruct/metrics.h"
 #include "gaitlift/synth/mocap_joints.h"
@@ -67,6 +68,35 @@ TEST(RobustSolver, SideAndObliqueViewsAt1pxWithin30mm) {
     EXPECT_LT(report.rms_reprojection_error_px, 2.0);
     EXPECT_NEAR(report.thigh_m, s.thigh, 1e-9);  // Given lengths stay fixed.
   }
+}
+
+// Feet do not skate: where the true ankle stands (the lower ankle, moving
+// under 0.3 m/s), the estimated one moves little. Measured at 1 px on this
+// walk: 0.10 m/s with the stance prior, 0.19 m/s without (truth 0.05).
+TEST(RobustSolver, StanceAnklesStayPut) {
+  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 90.0);
+  LegReconstructorOptions o;
+  o.thigh_m = s.thigh;
+  o.shank_m = s.shank;
+  ReconstructionReport report;
+  auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+  ASSERT_TRUE(est.ok()) << est.status().message();
+  ASSERT_EQ(est->num_frames(), s.truth.num_frames());
+  double sum = 0;
+  int count = 0;
+  auto speed = [](const JointTrajectories3d& t, size_t f, Joint j) {
+    const Eigen::Vector3d d = t.at(f + 1, j) - t.at(f, j);
+    return std::hypot(d.x(), d.z()) / (t.times_s[f + 1] - t.times_s[f]);
+  };
+  for (size_t f = 0; f + 1 < s.truth.num_frames(); ++f) {
+    for (auto [a, b] : {std::pair{Joint::kLAnkle, Joint::kRAnkle}, std::pair{Joint::kRAnkle, Joint::kLAnkle}}) {
+      if (s.truth.at(f, a).y() > s.truth.at(f, b).y() || speed(s.truth, f, a) > 0.3) continue;
+      sum += speed(*est, f, a);
+      ++count;
+    }
+  }
+  ASSERT_GT(count, 100);
+  EXPECT_LT(sum / count, 0.13) << count << " stance frames";
 }
 
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
