@@ -78,6 +78,9 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   const std::string adv = "Solver priors (advanced)";
   sub->add_option("--prior-tilt-deg", a->options.max_tilt_deg, "Leg plane tilt from vertical, 1 sigma")
       ->capture_default_str()->group(adv);
+  sub->add_option("--prior-tilt-mean-deg", a->options.tilt_mean_deg,
+                  "Leg plane tilt mean, degrees (negative: feet in under the body)")
+      ->capture_default_str()->group(adv);
   sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg, "Leg plane turn from the heading, 1 sigma")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-pelvis-yaw-deg", a->options.pelvis_yaw_deg, "Pelvis turn from the heading, 1 sigma")

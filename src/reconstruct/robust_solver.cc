@@ -451,16 +451,17 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
     }
   }
   const double inv_tilt = 1.0 / (stiff * o_.max_tilt_deg * M_PI / 180.0);
+  const double tilt_mean = o_.tilt_mean_deg * M_PI / 180.0;
   const double inv_heading = 1.0 / (45.0 * M_PI / 180.0);
   const double inv_yaw = 1.0 / (stiff * o_.leg_yaw_deg * M_PI / 180.0);
   const double inv_pelvis = 1.0 / (stiff * o_.pelvis_yaw_deg * M_PI / 180.0);
   const double inv_roll = 1.0 / (stiff * o_.pelvis_roll_deg * M_PI / 180.0);
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::TiltPrior, 5, kW>(
-                               new model::TiltPrior{inv_tilt, inv_yaw}),
+                               new model::TiltPrior{tilt_mean, inv_tilt, inv_yaw}),
                            nullptr, s->win[0].data());
   for (int k = 1; k < win_.count; ++k) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 6, kW, kW>(
-                                 new model::WindowPrior{inv_heading, inv_tilt, inv_yaw, 1.0 / o_.floor_change_m}),
+                                 new model::WindowPrior{inv_heading, tilt_mean, inv_tilt, inv_yaw, 1.0 / o_.floor_change_m}),
                              nullptr, s->win[k - 1].data(), s->win[k].data());
   }
   // Heading from the direction of travel, where the subject travels (init speed > 0.3 leg/s).

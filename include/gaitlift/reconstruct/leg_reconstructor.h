@@ -35,6 +35,10 @@ struct LegReconstructorOptions {
   double robust_loss_px = 3.0;       // Cauchy scale: residuals beyond this are down-weighted.
   double window_s = 0.5;             // Length of a heading window; neighbours overlap by half.
   double max_tilt_deg = 5.0;         // Prior on the leg plane's tilt from vertical (1 sigma).
+  // Its mean: negative brings the feet in under the body. Measured on the
+  // mocap walks here, hip-to-ankle tilts are 3-4 deg inwards (CMU, Bandai),
+  // 0 (SFU); -3 lowered MPJPE at 1 px by 0.7 mm on average over them.
+  double tilt_mean_deg = -3.0;
   double leg_yaw_deg = 5.0;         // Prior on a leg plane's turn from the pelvis heading (1 sigma).
   double pelvis_yaw_deg = 10.0;      // Prior on the pelvis's turn from the heading (1 sigma).
   double travel_heading_deg = 0.0;   // Prior: the heading follows the hips' travel (1 sigma; 0 = off).

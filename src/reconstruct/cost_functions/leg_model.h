@@ -234,14 +234,15 @@ struct HeadingFollowsTravel {
   }
 };
 
-// Gaussian prior on the change of the heading between windows and on the tilts.
+// Gaussian prior on the change of the heading between windows and on the
+// tilts (about tilt_mean_rad: negative brings the feet in under the body).
 struct WindowPrior {
-  double inv_sigma_heading, inv_sigma_tilt, inv_sigma_yaw, inv_sigma_floor_change;
+  double inv_sigma_heading, tilt_mean_rad, inv_sigma_tilt, inv_sigma_yaw, inv_sigma_floor_change;
   template <typename T>
   bool operator()(const T* a, const T* b, T* r) const {
     r[0] = (b[kHeading] - a[kHeading]) * inv_sigma_heading;
-    r[1] = b[kTiltLeft] * inv_sigma_tilt;
-    r[2] = b[kTiltRight] * inv_sigma_tilt;
+    r[1] = (b[kTiltLeft] - tilt_mean_rad) * inv_sigma_tilt;
+    r[2] = (b[kTiltRight] - tilt_mean_rad) * inv_sigma_tilt;
     r[3] = b[kYawLeft] * inv_sigma_yaw;
     r[4] = b[kYawRight] * inv_sigma_yaw;
     r[5] = (b[kFloor] - a[kFloor]) * inv_sigma_floor_change;
@@ -250,11 +251,11 @@ struct WindowPrior {
 };
 
 struct TiltPrior {
-  double inv_sigma_tilt, inv_sigma_yaw;
+  double tilt_mean_rad, inv_sigma_tilt, inv_sigma_yaw;
   template <typename T>
   bool operator()(const T* a, T* r) const {
-    r[0] = a[kTiltLeft] * inv_sigma_tilt;
-    r[1] = a[kTiltRight] * inv_sigma_tilt;
+    r[0] = (a[kTiltLeft] - tilt_mean_rad) * inv_sigma_tilt;
+    r[1] = (a[kTiltRight] - tilt_mean_rad) * inv_sigma_tilt;
     r[2] = a[kYawLeft] * inv_sigma_yaw;
     r[3] = a[kYawRight] * inv_sigma_yaw;
     r[4] = a[kFloor] * 1e3;  // The first window sets the floor; the global ankle height absorbs it.
