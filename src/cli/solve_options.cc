@@ -95,6 +95,9 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-floor-m", a->options.floor_sigma_m, "Stance ankle height spread, m, 1 sigma")
       ->capture_default_str()->group(adv);
+  sub->add_option("--prior-cycle-deg", a->options.cycle_sigma_deg,
+                  "Partly seen legs repeat their angles one gait cycle away, degrees, 1 sigma (0 off)")
+      ->capture_default_str()->group(adv);
   sub->add_option("--prior-stance-slip", a->options.stance_slip_m_s,
                   "Stance ankle sliding speed, m/s, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);

@@ -40,6 +40,9 @@ Status LegReconstructorOptions::Validate() const {
   if (!(travel_heading_deg >= 0) || !std::isfinite(travel_heading_deg)) {
     return InvalidArgument("--prior-travel-deg: must be a number >= 0 (0 = off)");
   }
+  if (!(cycle_sigma_deg >= 0) || !std::isfinite(cycle_sigma_deg)) {
+    return InvalidArgument("--prior-cycle-deg: must be a number >= 0 (0 = off)");
+  }
   if (!(stance_slip_m_s >= 0) || !std::isfinite(stance_slip_m_s)) {
     return InvalidArgument("--prior-stance-slip: must be a number >= 0 (0 = off)");
   }
@@ -144,6 +147,33 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   GAITLIFT_RETURN_IF_ERROR(options.Validate());
   GAITLIFT_ASSIGN_OR_RETURN(SolverInput in, PrepareInput(tracks, camera, options));
   report->frames = tracks.num_frames();
+  // Frames before the subject is first seen or after it is last seen cannot
+  // be recovered (only extrapolated): they are left out, and not solved for.
+  size_t first = in.pixels.size(), last = 0;
+  for (size_t f = 0; f < in.pixels.size(); ++f) {
+    for (const Eigen::Vector2d& p : in.pixels[f]) {
+      if (!std::isnan(p.x())) {
+        first = std::min(first, f);
+        last = std::max(last, f);
+      }
+    }
+  }
+  Tracks2d seen_tracks;
+  if (first <= last && (first > 0 || last + 1 < in.pixels.size())) {
+    report->warnings.push_back("frames " + std::to_string(tracks.frames.front()) + ".." +
+                               std::to_string(tracks.frames.back()) + ": the subject is seen only in frames " +
+                               std::to_string(tracks.frames[first]) + ".." + std::to_string(tracks.frames[last]) +
+                               "; the frames outside are left out");
+    auto slice = [&](const auto& v) {
+      return std::vector(v.begin() + static_cast<long>(first), v.begin() + static_cast<long>(last) + 1);
+    };
+    seen_tracks.has_joint = tracks.has_joint;
+    seen_tracks.frames = slice(tracks.frames);
+    seen_tracks.times_s = slice(tracks.times_s);
+    seen_tracks.points = slice(tracks.points);
+    in.pixels = slice(in.pixels);
+    in.tracks = &seen_tracks;
+  }
   const bool known = in.thigh_m > 0;
   report->world_source = in.world_from_extrinsics ? "camera extrinsics" : "level camera assumed, floor from the feet";
   report->scale_source = options.thigh_m ? "given limb lengths"
@@ -193,30 +223,6 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
     report->pelvis_width_m /= leg;
     report->metric = false;
     report->scale_source += ", then normalised to leg length 1";
-  }
-  // Frames before the subject is first seen or after it is last seen cannot
-  // be recovered (only extrapolated): they are left out.
-  size_t first = out.num_frames(), last = 0;
-  for (size_t f = 0; f < in.pixels.size(); ++f) {
-    for (const Eigen::Vector2d& p : in.pixels[f]) {
-      if (!std::isnan(p.x())) {
-        first = std::min(first, f);
-        last = std::max(last, f);
-      }
-    }
-  }
-  if (first > 0 || last + 1 < out.num_frames()) {
-    report->warnings.push_back("frames " + std::to_string(out.frames.front()) + ".." +
-                               std::to_string(out.frames.back()) + ": the subject is seen only in frames " +
-                               std::to_string(out.frames[first]) + ".." + std::to_string(out.frames[last]) +
-                               "; the frames outside are left out");
-    auto trim = [&](auto& v) { v = std::vector(v.begin() + static_cast<long>(first), v.begin() + static_cast<long>(last) + 1); };
-    trim(out.frames);
-    trim(out.times_s);
-    trim(out.positions);
-    trim(out.quality);
-    report->filled = 0;
-    for (const FrameQuality& q : out.quality) report->filled += static_cast<size_t>(__builtin_popcount(q.filled_mask));
   }
   out.normalised = !report->metric;
   if (!report->metric && !options.normalise) {

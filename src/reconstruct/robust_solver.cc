@@ -71,6 +71,7 @@ struct State {
   std::vector<std::array<double, kW>> win;
   std::array<double, model::kNumGlobals> glob{};  // Toe-out starts at 0.
   std::vector<unsigned char> stance[2];           // Per frame: the ankle is taken to stand (from the previous stage).
+  int period = 0;                                 // Gait cycle in frames (0: not periodic enough to use).
 };
 
 class RobustSolver {
@@ -114,6 +115,12 @@ class RobustSolver {
   // Marks the stance ankles of the current estimate: the lower ankle of a
   // frame (and both in double support), kept where it lasts >= 3 frames.
   void FindStance(State* s) const;
+  // Leg points seen in frame f (hip, knee, ankle; toe and heel where tracked).
+  int Seen(int f, int side) const;
+  // The gait cycle from the thigh angles of the current estimate where the
+  // legs are well seen: the lag of the strongest autocorrelation in
+  // 0.6-1.6 s, if above 0.6.
+  void FindPeriod(State* s) const;
   JointTrajectories3d Output(const State& s, ReconstructionReport* report) const;
 
   const SolverInput& in_;
@@ -313,6 +320,53 @@ void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
 
 void RobustSolver::InitialiseFeet(State* s) const { InitialiseAngles(s, true); }
 
+int RobustSolver::Seen(int f, int side) const {
+  const LegJoints lj = LegOf(static_cast<Side>(side));
+  int seen = Obs(f, lj.hip) + Obs(f, lj.knee) + Obs(f, lj.ankle);
+  if (in_.toe) seen += Obs(f, lj.toe);
+  if (in_.heel) seen += Obs(f, lj.heel);
+  return seen;
+}
+
+void RobustSolver::FindPeriod(State* s) const {
+  s->period = 0;
+  const int lo = std::max(2, static_cast<int>(0.6 * in_.fps)), hi = static_cast<int>(1.6 * in_.fps);
+  double best = 0.6;
+  for (int lag = lo; lag <= hi && lag < n_ / 2; ++lag) {
+    double sab = 0, saa = 0, sbb = 0;
+    int count = 0;
+    for (int side = 0; side < 2; ++side) {
+      if (!in_.legs[side]) continue;
+      // Means over the pairs used, so a drift does not pass for a cycle.
+      double ma = 0, mb = 0;
+      int m = 0;
+      for (int f = 0; f + lag < n_; ++f) {
+        if (Seen(f, side) < 3 || Seen(f + lag, side) < 3) continue;
+        ma += s->leg[side][f][0];
+        mb += s->leg[side][f + lag][0];
+        ++m;
+      }
+      if (m < lag) continue;
+      ma /= m;
+      mb /= m;
+      for (int f = 0; f + lag < n_; ++f) {
+        if (Seen(f, side) < 3 || Seen(f + lag, side) < 3) continue;
+        const double a = s->leg[side][f][0] - ma, b = s->leg[side][f + lag][0] - mb;
+        sab += a * b;
+        saa += a * a;
+        sbb += b * b;
+        ++count;
+      }
+    }
+    if (count < lag || saa <= 0 || sbb <= 0) continue;
+    const double r = sab / std::sqrt(saa * sbb);
+    if (r > best) {
+      best = r;
+      s->period = lag;
+    }
+  }
+}
+
 void RobustSolver::FindStance(State* s) const {
   std::vector<double> y[2] = {std::vector<double>(n_, kNaN), std::vector<double>(n_, kNaN)};
   for (int f = 0; f < n_; ++f) {
@@ -447,6 +501,41 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
                                      new model::AnkleSlip{w0, w1, side, inv_slip}),
                                  slip_loss, s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
                                  s->leg[side][f + gap].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
+      }
+    }
+  }
+  // Walking repeats: a leg that is partly out of view (entering or leaving
+  // the image, occluded) takes its angles from one gait cycle before and
+  // after, where it is well seen, instead of extrapolating.
+  if (feet && s->period > 0 && o_.cycle_sigma_deg > 0) {
+    const double inv = 1.0 / (o_.cycle_sigma_deg * M_PI / 180.0);
+    const int T = s->period;
+    // Only runs of at least 0.2 s: shorter gaps the smoothness bridges, and
+    // each link across a cycle widens the linear system.
+    const int min_run = std::max(3, static_cast<int>(std::lround(0.2 * in_.fps)));
+    for (int side = 0; side < 2; ++side) {
+      if (!in_.legs[side]) continue;
+      std::vector<unsigned char> weak(n_, 0);
+      for (int f = 0; f < n_;) {
+        int e = f;
+        while (e < n_ && Seen(e, side) < 3) ++e;
+        if (e - f >= min_run) std::fill(weak.begin() + f, weak.begin() + e, 1);
+        f = e + 1;
+      }
+      for (int f = 0; f < n_; ++f) {
+        if (!weak[f]) continue;
+        for (int g : {f - T, f + T}) {
+          if (g < 0 || g >= n_ || Seen(g, side) < 3) continue;
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::Equal<2>, 2, 2, 2>(
+                                       new model::Equal<2>{inv}),
+                                   nullptr, s->leg[side][f].data(), s->leg[side][g].data());
+          for (int q = 0; q < 2; ++q) {
+            if (!(q == 0 ? in_.toe : in_.heel)) continue;
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::Equal<1>, 1, 1, 1>(
+                                         new model::Equal<1>{inv}),
+                                     nullptr, &s->foot[side][q][f], &s->foot[side][q][g]);
+          }
+        }
       }
     }
   }
@@ -633,10 +722,11 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
 
 StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
   Initialise();
-  if (in_.toe || in_.heel || o_.stance_slip_m_s > 0) {
+  if (in_.toe || in_.heel || o_.stance_slip_m_s > 0 || o_.cycle_sigma_deg > 0) {
     BuildAndSolve(&state_, report, 0);
     InitialiseFeet(&state_);
     FindStance(&state_);
+    FindPeriod(&state_);
   }
   BuildAndSolve(&state_, report, 1);
   if (report->termination == ReconstructionReport::Termination::kFailure) {

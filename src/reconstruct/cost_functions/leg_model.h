@@ -206,6 +206,18 @@ struct SecondDifference {
   }
 };
 
+// Gaussian prior pulling two N-vectors together (a frame and the frame one
+// gait cycle away).
+template <int N>
+struct Equal {
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* r) const {
+    for (int i = 0; i < N; ++i) r[i] = (a[i] - b[i]) * inv_sigma;
+    return true;
+  }
+};
+
 // Gaussian prior pulling one parameter towards zero.
 struct ZeroPrior {
   int index;

@@ -28,7 +28,8 @@ double MeanLength(const JointTrajectories3d& t, Joint a, Joint b) {
   return s / static_cast<double>(t.num_frames());
 }
 
-Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double dropout = 0, double outliers = 0) {
+Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double dropout = 0, double outliers = 0,
+                bool keep_offscreen = true) {
   Scene s;
   auto doc = bvh::ReadBvh((std::filesystem::path(GAITLIFT_SHARED_DATA_DIR) / "mocap" / clip).string());
   EXPECT_TRUE(doc.ok());
@@ -40,7 +41,7 @@ Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double
   synth::SynthOptions so;
   so.noise_px = noise_px;
   so.seed = 11;
-  so.keep_offscreen = true;
+  so.keep_offscreen = keep_offscreen;
   so.dropout = dropout;
   so.outlier_fraction = outliers;
   synth::SynthReport sr;
@@ -97,6 +98,31 @@ TEST(RobustSolver, StanceAnklesStayPut) {
   }
   ASSERT_GT(count, 100);
   EXPECT_LT(sum / count, 0.13) << count << " stance frames";
+}
+
+// A real 640x480 camera 5 m away sees 3.5 m of an 8 m walk: the subject
+// walks in and out of the image. Frames where it is not seen at all are left
+// out; a leg partly out of view takes its angles from a gait cycle away.
+// Measured here: 16.0 mm (27.9 mm with the legs extrapolated instead).
+TEST(RobustSolver, SubjectWalkingThroughTheImage) {
+  const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0, 0, /*keep_offscreen=*/false);
+  LegReconstructorOptions o;
+  o.thigh_m = s.thigh;
+  o.shank_m = s.shank;
+  ReconstructionReport report;
+  auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+  ASSERT_TRUE(est.ok()) << est.status().message();
+  size_t partly = 0;
+  for (size_t f = 0; f < s.tracks.num_frames(); ++f) {
+    int seen = 0;
+    for (int j = 0; j < kNumJoints; ++j) seen += s.tracks.has_joint[j] && s.tracks.points[f][j].valid();
+    if (seen > 0 && seen < 6) ++partly;
+  }
+  EXPECT_GT(partly, 20u);  // The case this test is about.
+  EXPECT_GT(report.filled, 100u);
+  auto e = Evaluate(s.truth, *est);
+  ASSERT_TRUE(e.ok());
+  EXPECT_LT(e->overall.mpjpe_mm, 22.0);
 }
 
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
