@@ -52,14 +52,19 @@ Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double
   return s;
 }
 
+// Solves the scene with its true limb lengths given.
+StatusOr<JointTrajectories3d> SolveKnown(const Scene& s, ReconstructionReport* report,
+                                         LegReconstructorOptions o = LegReconstructorOptions()) {
+  o.thigh_m = s.thigh;
+  o.shank_m = s.shank;
+  return ReconstructLegs(s.tracks, s.camera, o, report);
+}
+
 TEST(RobustSolver, SideAndObliqueViewsAt1pxWithin30mm) {
   for (double yaw : {90.0, 60.0}) {
     const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, yaw);
-    LegReconstructorOptions o;
-    o.thigh_m = s.thigh;
-    o.shank_m = s.shank;
     ReconstructionReport report;
-    auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+    auto est = SolveKnown(s, &report);
     ASSERT_TRUE(est.ok()) << est.status().message();
     EXPECT_NE(report.termination, ReconstructionReport::Termination::kFailure);
     auto e = Evaluate(s.truth, *est);
@@ -76,11 +81,8 @@ TEST(RobustSolver, SideAndObliqueViewsAt1pxWithin30mm) {
 // walk: 0.10 m/s with the stance prior, 0.19 m/s without (truth 0.05).
 TEST(RobustSolver, StanceAnklesStayPut) {
   const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 90.0);
-  LegReconstructorOptions o;
-  o.thigh_m = s.thigh;
-  o.shank_m = s.shank;
   ReconstructionReport report;
-  auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+  auto est = SolveKnown(s, &report);
   ASSERT_TRUE(est.ok()) << est.status().message();
   ASSERT_EQ(est->num_frames(), s.truth.num_frames());
   double sum = 0;
@@ -106,11 +108,8 @@ TEST(RobustSolver, StanceAnklesStayPut) {
 // Measured here: 16.0 mm (27.9 mm with the legs extrapolated instead).
 TEST(RobustSolver, SubjectWalkingThroughTheImage) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0, 0, /*keep_offscreen=*/false);
-  LegReconstructorOptions o;
-  o.thigh_m = s.thigh;
-  o.shank_m = s.shank;
   ReconstructionReport report;
-  auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+  auto est = SolveKnown(s, &report);
   ASSERT_TRUE(est.ok()) << est.status().message();
   size_t partly = 0;
   for (size_t f = 0; f < s.tracks.num_frames(); ++f) {
@@ -127,11 +126,8 @@ TEST(RobustSolver, SubjectWalkingThroughTheImage) {
 
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
   const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 90.0, 0.05, 0.02);
-  LegReconstructorOptions o;
-  o.thigh_m = s.thigh;
-  o.shank_m = s.shank;
   ReconstructionReport report;
-  auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+  auto est = SolveKnown(s, &report);
   ASSERT_TRUE(est.ok()) << est.status().message();
   auto e = Evaluate(s.truth, *est);
   ASSERT_TRUE(e.ok());
@@ -158,11 +154,9 @@ TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
 TEST(RobustSolver, SegmentsStitchAndKeepTheSummary) {
   const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
   LegReconstructorOptions o;
-  o.thigh_m = s.thigh;
-  o.shank_m = s.shank;
   o.segment_s = 2.5;  // 6.5 s at 30 fps: four segments of 75 frames, 30 overlapping.
   ReconstructionReport report;
-  auto est = ReconstructLegs(s.tracks, s.camera, o, &report);
+  auto est = SolveKnown(s, &report, o);
   ASSERT_TRUE(est.ok()) << est.status().message();
   EXPECT_NE(report.message.find("segments"), std::string::npos) << report.message;
   EXPECT_EQ(report.frames, s.tracks.num_frames());
