@@ -44,7 +44,7 @@ struct LegReconstructorOptions {
   double travel_heading_deg = 0.0;   // Prior: the heading follows the hips' travel (1 sigma; 0 = off).
   double pelvis_roll_deg = 5.0;      // Prior on the pelvis's obliquity (1 sigma).
   double hip_accel_m_s2 = 3.0;       // Smoothness of the mid-hip path (1 sigma of acceleration).
-  double joint_accel_rad_s2 = 100.0;  // Smoothness of the joint angles (1 sigma of angular acceleration; 100 beat 60 and 150 at 1 and 2 px on the walks).
+  double joint_accel_rad_s2 = 60.0;  // Smoothness of the joint angles (1 sigma of angular acceleration).
   double floor_sigma_m = 0.02;       // How closely the stance ankle keeps its height (extrinsics known).
   double cycle_sigma_deg = 10.0;     // A partly seen leg repeats its angles one gait cycle away (1 sigma; 0 = off).
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
