@@ -2,8 +2,6 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <atomic>
-#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -737,134 +735,10 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
 
 }  // namespace
 
-namespace {
-
-// Long sequences are solved in overlapping segments (bounded memory, time
-// linear in length, segments in parallel); the overlaps are blended
-// linearly. Segment boundaries depend only on the frame count, so the
-// result does not depend on the number of threads.
-struct Segment {
-  int begin = 0, end = 0;  // [begin, end) frames.
-};
-
-std::vector<Segment> Segments(int n, int length, int overlap) {
-  std::vector<Segment> segs;
-  if (n <= length) return {{0, n}};
-  const int step = length - overlap;
-  for (int b = 0; b < n; b += step) {
-    const int e = std::min(n, b + length);
-    segs.push_back({b, e});
-    if (e == n) break;
-  }
-  // A short tail joins its neighbour.
-  if (segs.size() > 1 && segs.back().end - segs.back().begin < 2 * overlap) {
-    segs.pop_back();
-    segs.back().end = n;
-  }
-  return segs;
-}
-
-}  // namespace
-
-StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegReconstructorOptions& options,
-                                          ReconstructionReport* report) {
-  const int n = static_cast<int>(in.tracks->num_frames());
-  const int length = std::max(60, static_cast<int>(std::lround(options.segment_s * in.fps)));
-  const int overlap = std::max(8, static_cast<int>(std::lround(1.0 * in.fps)));
-  const std::vector<Segment> segs = Segments(n, length, overlap);
-  if (segs.size() == 1) {
-    RobustSolver solver(in, options);
-    return solver.Run(report);
-  }
-  std::vector<Tracks2d> sub_tracks(segs.size());
-  std::vector<SolverInput> sub_in(segs.size());
-  // Each segment gets its own slice of the pixels (a copy of `in` with all
-  // of them would make memory quadratic in the length: assign keeps capacity).
-  SolverInput base = in;
-  std::vector<std::array<Eigen::Vector2d, kNumJoints>>().swap(base.pixels);
-  for (size_t k = 0; k < segs.size(); ++k) {
-    const Segment& g = segs[k];
-    Tracks2d& t = sub_tracks[k];
-    t.has_joint = in.tracks->has_joint;
-    t.frames.assign(in.tracks->frames.begin() + g.begin, in.tracks->frames.begin() + g.end);
-    t.times_s.assign(in.tracks->times_s.begin() + g.begin, in.tracks->times_s.begin() + g.end);
-    t.points.assign(in.tracks->points.begin() + g.begin, in.tracks->points.begin() + g.end);
-    sub_in[k] = base;
-    sub_in[k].tracks = &t;
-    sub_in[k].pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
-  }
-  std::vector<StatusOr<JointTrajectories3d>> results(segs.size(), Status(Internal("segment not solved")));
-  std::vector<ReconstructionReport> reports(segs.size());
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t k = next++; k < segs.size(); k = next++) {
-      RobustSolver solver(sub_in[k], options);
-      results[k] = solver.Run(&reports[k]);
-    }
-  };
-  std::vector<std::thread> pool;
-  const int threads = std::max(1, std::min<int>(options.num_threads, static_cast<int>(segs.size())));
-  for (int i = 1; i < threads; ++i) pool.emplace_back(work);
-  work();
-  for (std::thread& th : pool) th.join();
-  for (size_t k = 0; k < segs.size(); ++k) {
-    if (!results[k].ok()) return results[k].status();
-  }
-  // Stitch: in an overlap the weight moves linearly from one segment to the next.
-  JointTrajectories3d out = *results[0];
-  out.Resize(n);
-  out.quality.assign(n, FrameQuality());
-  out.has_joint = results[0]->has_joint;
-  double sum2 = 0, count = 0;
-  // The caller's fields (frames, where scale and world come from, warnings)
-  // stay; the solver's come from the segments.
-  ReconstructionReport caller = std::move(*report);
-  *report = reports[0];
-  report->frames = caller.frames;
-  report->scale_source = std::move(caller.scale_source);
-  report->world_source = std::move(caller.world_source);
-  report->warnings = std::move(caller.warnings);
-  report->observations = report->filled = report->outliers = report->windows = 0;
-  int plane_base = 0;
-  for (size_t k = 0; k < segs.size(); ++k) {
-    const JointTrajectories3d& r = *results[k];
-    const Segment& g = segs[k];
-    const int blend_from = k > 0 ? g.begin : g.begin;
-    const int blend_to = k > 0 ? std::min(segs[k - 1].end, g.end) : g.begin;
-    for (int f = g.begin; f < g.end; ++f) {
-      const size_t i = static_cast<size_t>(f - g.begin);
-      double w = 1.0;
-      if (f < blend_to) w = static_cast<double>(f - blend_from + 1) / (blend_to - blend_from + 1);
-      for (int j = 0; j < kNumJoints; ++j) {
-        if (w >= 1.0) {
-          out.positions[f][j] = r.positions[i][j];
-        } else {
-          out.positions[f][j] = (1 - w) * out.positions[f][j] + w * r.positions[i][j];
-        }
-      }
-      if (w >= 0.5) {
-        out.quality[f] = r.quality[i];
-        out.quality[f].plane_id = r.quality[i].plane_id + plane_base;
-      }
-      out.frames[f] = in.tracks->frames[f];
-      out.times_s[f] = in.tracks->times_s[f];
-    }
-    const ReconstructionReport& rep = reports[k];
-    report->observations += rep.observations;
-    report->outliers += rep.outliers;
-    report->windows += rep.windows;
-    const double c = static_cast<double>(rep.observations);
-    sum2 += rep.rms_reprojection_error_px * rep.rms_reprojection_error_px * c;
-    count += c;
-    if (rep.termination == ReconstructionReport::Termination::kNoConvergence) report->termination = rep.termination;
-    plane_base += static_cast<int>(rep.windows);
-  }
-  for (const FrameQuality& q : out.quality) report->filled += static_cast<size_t>(__builtin_popcount(q.filled_mask));
-  report->rms_reprojection_error_px = count > 0 ? std::sqrt(sum2 / count) : kNaN;
-  report->message = std::to_string(segs.size()) + " segments of up to " + std::to_string(length) + " frames (" +
-                    std::to_string(overlap) + " overlapping), solved on " + std::to_string(threads) + " threads; " +
-                    reports[0].message;
-  return out;
+StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const LegReconstructorOptions& options,
+                                                 ReconstructionReport* report) {
+  RobustSolver solver(in, options);
+  return solver.Run(report);
 }
 
 }  // namespace gaitlift::reconstruct

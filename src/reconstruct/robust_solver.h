@@ -21,8 +21,14 @@ struct SolverInput {
 StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraModel& camera,
                                    const LegReconstructorOptions& options);
 
-// Solves; positions in the solver's world (metres when lengths are known or
-// the floor gives the scale, else leg length 1).
+// Solves one stretch of frames in one problem (robust_solver.cc).
+StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const LegReconstructorOptions& options,
+                                                 ReconstructionReport* report);
+
+// Solves, in overlapping segments of options.segment_s when longer, on up to
+// options.num_threads threads (robust_segments.cc); positions in the solver's
+// world (metres when lengths are known or the floor gives the scale, else
+// leg length 1).
 StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegReconstructorOptions& options,
                                           ReconstructionReport* report);
 
