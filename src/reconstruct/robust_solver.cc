@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 
 #include "cost_functions/leg_model.h"
 
@@ -487,7 +488,9 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
     // the 120 fps SFU walk, 1/60 s costs 0.4 mm MPJPE against every frame, 1/15 s 1.8 mm.
     const int gap = std::max(1, static_cast<int>(std::lround(in_.fps / 60.0)));
     const double inv_slip = 1.0 / (o_.stance_slip_m_s * dt * gap * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
-    ceres::LossFunction* slip_loss = new ceres::CauchyLoss(1.0);
+    // The problem owns a loss only once a block uses it.
+    auto slip_loss = std::make_unique<ceres::CauchyLoss>(1.0);
+    bool used = false;
     for (int side = 0; side < 2; ++side) {
       if (s->stance[side].empty()) continue;
       for (int f = 0; f + gap < n_; f += gap) {
@@ -497,10 +500,12 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
         if (w1 > 1.0) continue;
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleSlip, 2, kM, kM, 2, 2, kW, kW, kG>(
                                      new model::AnkleSlip{w0, w1, side, inv_slip}),
-                                 slip_loss, s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
+                                 slip_loss.get(), s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
                                  s->leg[side][f + gap].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
+        used = true;
       }
     }
+    if (used) static_cast<void>(slip_loss.release());
   }
   // Walking repeats: a leg that is partly out of view (entering or leaving
   // the image, occluded) takes its angles from one gait cycle before and
