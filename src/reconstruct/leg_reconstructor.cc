@@ -164,14 +164,8 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
                                std::to_string(tracks.frames.back()) + ": the subject is seen only in frames " +
                                std::to_string(tracks.frames[first]) + ".." + std::to_string(tracks.frames[last]) +
                                "; the frames outside are left out");
-    auto slice = [&](const auto& v) {
-      return std::vector(v.begin() + static_cast<long>(first), v.begin() + static_cast<long>(last) + 1);
-    };
-    seen_tracks.has_joint = tracks.has_joint;
-    seen_tracks.frames = slice(tracks.frames);
-    seen_tracks.times_s = slice(tracks.times_s);
-    seen_tracks.points = slice(tracks.points);
-    in.pixels = slice(in.pixels);
+    seen_tracks = SliceTracks(tracks, first, last + 1);
+    in.pixels = std::vector(in.pixels.begin() + static_cast<long>(first), in.pixels.begin() + static_cast<long>(last) + 1);
     in.tracks = &seen_tracks;
   }
   const bool known = in.thigh_m > 0;

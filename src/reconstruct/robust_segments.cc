@@ -39,6 +39,15 @@ std::vector<Segment> Segments(int n, int length, int overlap) {
 
 }  // namespace
 
+Tracks2d SliceTracks(const Tracks2d& tracks, size_t begin, size_t end) {
+  Tracks2d t;
+  t.has_joint = tracks.has_joint;
+  t.frames.assign(tracks.frames.begin() + static_cast<long>(begin), tracks.frames.begin() + static_cast<long>(end));
+  t.times_s.assign(tracks.times_s.begin() + static_cast<long>(begin), tracks.times_s.begin() + static_cast<long>(end));
+  t.points.assign(tracks.points.begin() + static_cast<long>(begin), tracks.points.begin() + static_cast<long>(end));
+  return t;
+}
+
 StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegReconstructorOptions& options,
                                           ReconstructionReport* report) {
   const int n = static_cast<int>(in.tracks->num_frames());
@@ -56,13 +65,9 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   std::vector<std::array<Eigen::Vector2d, kNumJoints>>().swap(base.pixels);
   for (size_t k = 0; k < segs.size(); ++k) {
     const Segment& g = segs[k];
-    Tracks2d& t = sub_tracks[k];
-    t.has_joint = in.tracks->has_joint;
-    t.frames.assign(in.tracks->frames.begin() + g.begin, in.tracks->frames.begin() + g.end);
-    t.times_s.assign(in.tracks->times_s.begin() + g.begin, in.tracks->times_s.begin() + g.end);
-    t.points.assign(in.tracks->points.begin() + g.begin, in.tracks->points.begin() + g.end);
+    sub_tracks[k] = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
     sub_in[k] = base;
-    sub_in[k].tracks = &t;
+    sub_in[k].tracks = &sub_tracks[k];
     sub_in[k].pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
   }
   std::vector<StatusOr<JointTrajectories3d>> results(segs.size(), Status(Internal("segment not solved")));

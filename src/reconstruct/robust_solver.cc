@@ -91,6 +91,10 @@ class RobustSolver {
     known_lengths_ = in.thigh_m > 0 && in.shank_m > 0;
     floor_scale_ = !known_lengths_ && in.world_from_extrinsics && !o.normalise;
     leg_ = known_lengths_ ? in.thigh_m + in.shank_m : 1.0;
+    for (int side = 0; side < 2; ++side) {
+      well_seen_[side].resize(n_);
+      for (int f = 0; f < n_; ++f) well_seen_[side][f] = Seen(f, side) >= 3;
+    }
   }
 
   StatusOr<JointTrajectories3d> Run(ReconstructionReport* report);
@@ -131,6 +135,7 @@ class RobustSolver {
   bool known_lengths_ = false, floor_scale_ = false;
   double leg_ = 1.0;  // thigh + shank in model units (initial when free)
   State state_;
+  std::vector<unsigned char> well_seen_[2];  // Per leg and frame: at least 3 of its points seen.
 };
 
 void RobustSolver::Initialise() {
@@ -340,7 +345,7 @@ void RobustSolver::FindPeriod(State* s) const {
       double ma = 0, mb = 0;
       int m = 0;
       for (int f = 0; f + lag < n_; ++f) {
-        if (Seen(f, side) < 3 || Seen(f + lag, side) < 3) continue;
+        if (!well_seen_[side][f] || !well_seen_[side][f + lag]) continue;
         ma += s->leg[side][f][0];
         mb += s->leg[side][f + lag][0];
         ++m;
@@ -349,7 +354,7 @@ void RobustSolver::FindPeriod(State* s) const {
       ma /= m;
       mb /= m;
       for (int f = 0; f + lag < n_; ++f) {
-        if (Seen(f, side) < 3 || Seen(f + lag, side) < 3) continue;
+        if (!well_seen_[side][f] || !well_seen_[side][f + lag]) continue;
         const double a = s->leg[side][f][0] - ma, b = s->leg[side][f + lag][0] - mb;
         sab += a * b;
         saa += a * a;
@@ -429,7 +434,7 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
       const LegJoints lj = LegOf(static_cast<Side>(side));
       const Joint points[model::kNumLegPoints] = {lj.hip, lj.knee, lj.ankle, lj.toe, lj.heel};
       const bool wanted[model::kNumLegPoints] = {true, true, true, use_toe, use_heel};
-      model::LegObservations<true> o{&cam_, win_.Weight(f), side, inv_px, cauchy_c * cauchy_c, {}, {}};
+      model::LegPoints o{&cam_, win_.Weight(f), side, inv_px, cauchy_c * cauchy_c, {}, {}};
       int seen = 0;
       for (int k = 0; k < model::kNumLegPoints; ++k) {
         o.seen[k] = wanted[k] && Obs(f, points[k]);
@@ -444,14 +449,14 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
       double* mid = s->mid[f].data();
       double* leg = s->leg[side][f].data();
       if (use_feet) {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<model::LegObservations<true>, 10, kM, 2, 1, 1, kW, kW, kG>(
-                new model::LegObservations<true>(o)),
-            nullptr, mid, leg, &s->foot[side][0][f], &s->foot[side][1][f], wa, wb, glob);
+        using Cost = model::LegObservations<true>;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Cost, Cost::kResiduals, kM, 2, 1, 1, kW, kW, kG>(
+                                     new Cost(o)),
+                                 nullptr, mid, leg, &s->foot[side][0][f], &s->foot[side][1][f], wa, wb, glob);
       } else {
-        model::LegObservations<false> o3{o.cam, o.w, o.side, o.inv_sigma, o.cauchy_c2, o.uv, o.seen};
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::LegObservations<false>, 6, kM, 2, kW, kW, kG>(
-                                     new model::LegObservations<false>(o3)),
+        using Cost = model::LegObservations<false>;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Cost, Cost::kResiduals, kM, 2, kW, kW, kG>(
+                                     new Cost(o)),
                                  nullptr, mid, leg, wa, wb, glob);
       }
     }
@@ -521,14 +526,14 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
       std::vector<unsigned char> weak(n_, 0);
       for (int f = 0; f < n_;) {
         int e = f;
-        while (e < n_ && Seen(e, side) < 3) ++e;
+        while (e < n_ && !well_seen_[side][e]) ++e;
         if (e - f >= min_run) std::fill(weak.begin() + f, weak.begin() + e, 1);
         f = e + 1;
       }
       for (int f = 0; f < n_; ++f) {
         if (!weak[f]) continue;
         for (int g : {f - T, f + T}) {
-          if (g < 0 || g >= n_ || Seen(g, side) < 3) continue;
+          if (g < 0 || g >= n_ || !well_seen_[side][g]) continue;
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::Equal<2>, 2, 2, 2>(
                                        new model::Equal<2>{inv}),
                                    nullptr, s->leg[side][f].data(), s->leg[side][g].data());

@@ -21,6 +21,9 @@ struct SolverInput {
 StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraModel& camera,
                                    const LegReconstructorOptions& options);
 
+// Frames [begin, end) of the tracks (robust_segments.cc).
+Tracks2d SliceTracks(const Tracks2d& tracks, size_t begin, size_t end);
+
 // Solves one stretch of frames in one problem (robust_solver.cc).
 StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const LegReconstructorOptions& options,
                                                  ReconstructionReport* report);

@@ -138,10 +138,7 @@ void CauchyScale(double c2, T* r) {
 // and frame: the leg's frame and chain are computed once for all its points.
 enum LegPoint { kPointHip = 0, kPointKnee = 1, kPointAnkle = 2, kPointToe = 3, kPointHeel = 4, kNumLegPoints = 5 };
 
-template <bool kFeet>
-struct LegObservations {
-  static constexpr int kPoints = kFeet ? 5 : 3;
-  static constexpr int kResiduals = 2 * kPoints;
+struct LegPoints {
   const Pinhole* cam;
   double w;  // Window interpolation weight.
   int side;
@@ -149,6 +146,12 @@ struct LegObservations {
   double cauchy_c2;  // Squared Cauchy scale, in sigmas.
   std::array<double, 2 * kNumLegPoints> uv;
   std::array<bool, kNumLegPoints> seen;
+};
+
+template <bool kFeet>
+struct LegObservations : LegPoints {
+  static constexpr int kResiduals = 2 * (kFeet ? 5 : 3);
+  explicit LegObservations(const LegPoints& points) : LegPoints(points) {}
 
   template <typename T>
   void Point(const Vec3<T>& p, int k, T* r) const {
