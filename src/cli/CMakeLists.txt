@@ -1,8 +1,24 @@
 gaitlift_add_library(NAME gaitlift_cli
-  SRCS commands.cc synth_command.cc eval_command.cc reconstruct_command.cc solve_options.cc convert_command.cc export_options.cc diff_command.cc import_command.cc vision_commands.cc
+  SRCS commands.cc synth_command.cc eval_command.cc reconstruct_command.cc solve_options.cc convert_command.cc export_options.cc diff_command.cc import_command.cc vision_commands.cc vision_loader.cc
   PUBLIC_LINK_LIBS gaitlift::core
-  PRIVATE_LINK_LIBS gaitlift::io gaitlift::anim gaitlift::camera gaitlift::reconstruct gaitlift::synth gaitlift::export_bvh gaitlift::export_gltf gaitlift::export_diff gaitlift::retarget gaitlift::vision
-                    CLI11::CLI11)
+  PRIVATE_LINK_LIBS gaitlift::io gaitlift::anim gaitlift::camera gaitlift::reconstruct gaitlift::synth gaitlift::export_bvh gaitlift::export_gltf gaitlift::export_diff gaitlift::retarget
+                    CLI11::CLI11 ${CMAKE_DL_LIBS})
+# The vision commands' types come from the headers; their code (and OpenCV's
+# image and video libraries) from the plugin, loaded when one of them runs
+# (vision_plugin.h): every other command starts without ~230 shared libraries.
+
+add_library(gaitlift_vision_plugin MODULE vision_plugin.cc)
+target_link_libraries(gaitlift_vision_plugin PRIVATE gaitlift::vision)
+set_target_properties(gaitlift_vision_plugin PROPERTIES OUTPUT_NAME gaitlift_vision PREFIX lib
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+gaitlift_target_defaults(gaitlift_vision_plugin)
+
 add_executable(gaitlift main.cc)
 target_link_libraries(gaitlift PRIVATE gaitlift::cli)
+add_dependencies(gaitlift gaitlift_vision_plugin)
 gaitlift_target_defaults(gaitlift)
+
+include(GNUInstallDirs)
+install(TARGETS gaitlift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS gaitlift_vision_plugin LIBRARY DESTINATION lib/gaitlift)

@@ -11,7 +11,7 @@
 #include "gaitlift/io/tracks_csv.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
-#include "gaitlift/vision/render.h"
+#include "vision_plugin.h"
 
 namespace gaitlift::cli {
 namespace {
@@ -70,7 +70,8 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   if (!a.truth.empty()) files.push_back({a.truth, io::FormatJointsCsv(*truth)});
   if (!a.video.empty()) {
     GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(a.video, {a.mocap, a.camera, a.output, a.truth, cam_path}, "--video"));
-    GAITLIFT_RETURN_IF_ERROR(vision::RenderMarkerVideo(a.video, cam, *truth, vision::MarkerStyle()));
+    GAITLIFT_ASSIGN_OR_RETURN(const VisionApi* v, LoadVision());
+    GAITLIFT_RETURN_IF_ERROR(v->render_marker_video(a.video, cam, *truth, vision::MarkerStyle()));
   }
   GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(files));
   if (a.quiet) return 0;

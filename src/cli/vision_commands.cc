@@ -1,4 +1,6 @@
-// Commands that read or write camera images: calibrate, render-board, track, preview.
+// Commands that read or write camera images: calibrate, render-board, track,
+// preview. Their OpenCV code is in the vision plugin (vision_plugin.h),
+// loaded when one of them runs.
 #include <filesystem>
 #include <iostream>
 #include <ostream>
@@ -9,11 +11,8 @@
 #include "gaitlift/core/atomic_file.h"
 #include "gaitlift/core/text.h"
 #include "gaitlift/io/tracks_csv.h"
-#include "gaitlift/vision/calibration.h"
-#include "gaitlift/vision/marker_tracker.h"
-#include "gaitlift/vision/preview.h"
-#include "gaitlift/vision/render.h"
 #include "solve_options.h"
+#include "vision_plugin.h"
 
 namespace gaitlift::cli {
 namespace {
@@ -47,14 +46,14 @@ void AddBoardOptions(CLI::App* sub, BoardArgs* b) {
   sub->add_option("--dictionary", b->dictionary, "ChArUco ArUco dictionary")->capture_default_str();
 }
 
-StatusOr<vision::BoardSpec> Board(const BoardArgs& b) {
+StatusOr<vision::BoardSpec> Board(const VisionApi& v, const BoardArgs& b) {
   vision::BoardSpec spec;
   spec.kind = b.charuco ? vision::BoardSpec::Kind::kCharuco : vision::BoardSpec::Kind::kChessboard;
   spec.square_m = b.square_m;
   spec.marker_m = b.marker_m;
   spec.dictionary = b.dictionary;
-  GAITLIFT_ASSIGN_OR_RETURN(spec, vision::ParseBoardSize(b.size, spec));
-  GAITLIFT_RETURN_IF_ERROR(spec.Validate());
+  GAITLIFT_ASSIGN_OR_RETURN(spec, v.parse_board_size(b.size, spec));
+  GAITLIFT_RETURN_IF_ERROR(v.validate_board(spec));
   return spec;
 }
 
@@ -89,14 +88,15 @@ Command AddCalibrateCommand(CLI::App& app) {
             std::vector<std::string> ins = args->inputs;
             if (!args->floor.empty()) ins.push_back(args->floor);
             GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->output, ins, "-o"));
+            GAITLIFT_ASSIGN_OR_RETURN(const VisionApi* v, LoadVision());
             vision::CalibrationOptions o;
-            GAITLIFT_ASSIGN_OR_RETURN(o.board, Board(args->board));
+            GAITLIFT_ASSIGN_OR_RETURN(o.board, Board(*v, args->board));
             o.distortion_terms = args->distortion;
             o.max_video_frames = args->max_views;
             o.floor_view = args->floor;
             Progress progress{args->quiet, "calibrate: reading views"};
             GAITLIFT_ASSIGN_OR_RETURN(vision::CalibrationResult r,
-                                      vision::CalibrateCamera(args->inputs, o, [&](int d, int t) {
+                                      v->calibrate_camera(args->inputs, o, [&](int d, int t) {
                                         progress(static_cast<size_t>(d), static_cast<size_t>(t));
                                       }));
             GAITLIFT_ASSIGN_OR_RETURN(
@@ -144,18 +144,19 @@ Command AddRenderBoardCommand(CLI::App& app) {
   sub->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
   return {sub, [args](std::ostream& out, std::ostream&) -> StatusOr<int> {
             GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(args->camera));
-            GAITLIFT_ASSIGN_OR_RETURN(vision::BoardSpec board, Board(args->board));
+            GAITLIFT_ASSIGN_OR_RETURN(const VisionApi* v, LoadVision());
+            GAITLIFT_ASSIGN_OR_RETURN(vision::BoardSpec board, Board(*v, args->board));
             std::error_code ec;
             std::filesystem::create_directories(args->output, ec);
             if (!std::filesystem::is_directory(args->output)) return IoError(args->output + ": cannot create the folder");
             int k = 0;
             Progress progress{args->quiet, "render-board"};
-            const auto poses = vision::SpreadBoardPoses(cam, board, args->views);
+            const auto poses = v->spread_board_poses(cam, board, args->views);
             for (const vision::BoardPose& pose : poses) {
               char name[32];
               std::snprintf(name, sizeof name, "view_%02d.png", k++);
               GAITLIFT_RETURN_IF_ERROR(
-                  vision::RenderBoardImage((std::filesystem::path(args->output) / name).string(), cam, board, pose));
+                  v->render_board_image((std::filesystem::path(args->output) / name).string(), cam, board, pose));
               progress(static_cast<size_t>(k), poses.size());
             }
             if (!args->quiet) out << "wrote " << k << " views to " << args->output << "\n";
@@ -190,9 +191,10 @@ Command AddTrackCommand(CLI::App& app) {
             if (!args->hues.empty()) {
               for (size_t i = 0; i < 6; ++i) args->options.style.hues[i] = args->hues[i];
             }
+            GAITLIFT_ASSIGN_OR_RETURN(const VisionApi* v, LoadVision());
             vision::MarkerTrackReport report;
             Progress progress{args->quiet, "track: frames"};
-            GAITLIFT_ASSIGN_OR_RETURN(Tracks2d t, vision::TrackMarkers(args->video, args->options, &report, std::ref(progress)));
+            GAITLIFT_ASSIGN_OR_RETURN(Tracks2d t, v->track_markers(args->video, args->options, &report, std::ref(progress)));
             GAITLIFT_RETURN_IF_ERROR(WriteFileAtomically(args->output, io::FormatTracksCsv(t)));
             if (!args->quiet) {
               out << "track: " << args->video << ": " << report.frames << " frames at " << FormatFixed(report.fps, 3)
@@ -230,11 +232,12 @@ Command AddPreviewCommand(CLI::App& app) {
               GAITLIFT_ASSIGN_OR_RETURN(Tracks2d t, io::ReadTracksCsv(args->tracks, nullptr));
               tracks = std::move(t);
             }
+            GAITLIFT_ASSIGN_OR_RETURN(const VisionApi* v, LoadVision());
             vision::PreviewOptions o;
             o.video = args->video;
             o.write_video = !args->no_video;
             GAITLIFT_ASSIGN_OR_RETURN(vision::PreviewFiles f,
-                                      vision::WritePreview(args->output, cam, joints, tracks ? &*tracks : nullptr, o));
+                                      v->write_preview(args->output, cam, joints, tracks ? &*tracks : nullptr, o));
             if (!args->quiet) {
               out << "preview: " << joints.num_frames() << " frames\n";
               for (const std::string& p : {f.video, f.contact_sheet, f.angles, f.trajectories}) {

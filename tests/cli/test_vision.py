@@ -2,12 +2,15 @@
 --video -> track -> convert (BVH), preview; and their bad inputs."""
 import csv
 import math
+import pathlib
 import re
+import shutil
+import subprocess
 
 import struct
 import xml.etree.ElementTree as ET
 
-from cli_support import MOCAP, SHARED, CliTestCase, run
+from cli_support import BIN, MOCAP, SHARED, CliTestCase, run
 
 CAMERA = """%YAML:1.0
 ---
@@ -134,3 +137,37 @@ class Vision(CliTestCase):
         self.assertBadInput(["track", notvideo, "-o", out, "--hues", "0,30,60,90,120,999"], "--hues", [out])
         joints = self.write("j.csv", "frame,time,LHip_x\n")
         self.assertBadInput(["preview", joints, "--camera", "paper", "-o", self.dir / "p"], "j.csv")
+
+
+class VisionPlugin(CliTestCase):
+    """OpenCV's image and video libraries are loaded only by the commands that
+    read or write images (they cost every other command ~0.2 s of start)."""
+
+    def binary(self):
+        return pathlib.Path(shutil.which(BIN) or BIN).resolve()
+
+    def test_the_binary_does_not_link_opencv_video_or_image_io(self):
+        libs = subprocess.run(["ldd", self.binary()], capture_output=True, text=True, check=True).stdout
+        self.assertNotIn("libopencv_videoio", libs)
+        self.assertNotIn("libopencv_imgcodecs", libs)
+        self.assertLess(len(libs.splitlines()), 80, libs)
+
+    def test_a_binary_without_its_plugin_says_what_is_missing(self):
+        lone = self.dir / "bin" / "gaitlift"
+        lone.parent.mkdir()
+        shutil.copy(self.binary(), lone)
+        p = subprocess.run([lone, "track", self.dir / "none.avi", "-o", self.dir / "t.csv"], capture_output=True,
+                           text=True)
+        self.assertEqual(p.returncode, 3, p.stderr)
+        self.assertEqual(len(p.stderr.strip().splitlines()), 1, p.stderr)
+        self.assertIn("libgaitlift_vision.so", p.stderr)
+        self.assertIn(str(lone.parent), p.stderr)
+        self.assertFalse((self.dir / "t.csv").exists())
+        # Everything that does not touch images works without it.
+        p = subprocess.run([lone, "synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "--camera", "paper", "-o",
+                            self.dir / "t.csv", "-q"], capture_output=True, text=True)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        p = subprocess.run([lone, "synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "--camera", "paper", "-o",
+                            self.dir / "t2.csv", "--video", self.dir / "w.avi", "-q"], capture_output=True, text=True)
+        self.assertEqual(p.returncode, 3, p.stderr)
+        self.assertFalse((self.dir / "t2.csv").exists())
