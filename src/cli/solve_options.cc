@@ -98,6 +98,9 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--prior-cycle-deg", a->options.cycle_sigma_deg,
                   "Partly seen legs repeat their angles one gait cycle away, degrees, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);
+  sub->add_option("--prior-thigh-sum-deg", a->options.thigh_sum_sigma_deg,
+                  "Seen head-on: the thighs' angles sum to their median, degrees, 1 sigma (0 off)")
+      ->capture_default_str()->group(adv);
   sub->add_option("--prior-stance-slip", a->options.stance_slip_m_s,
                   "Stance ankle sliding speed, m/s, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);

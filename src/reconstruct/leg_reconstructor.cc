@@ -43,6 +43,9 @@ Status LegReconstructorOptions::Validate() const {
   if (!(cycle_sigma_deg >= 0) || !std::isfinite(cycle_sigma_deg)) {
     return InvalidArgument("--prior-cycle-deg: must be a number >= 0 (0 = off)");
   }
+  if (!(thigh_sum_sigma_deg >= 0) || !std::isfinite(thigh_sum_sigma_deg)) {
+    return InvalidArgument("--prior-thigh-sum-deg: must be a number >= 0 (0 = off)");
+  }
   if (!(stance_slip_m_s >= 0) || !std::isfinite(stance_slip_m_s)) {
     return InvalidArgument("--prior-stance-slip: must be a number >= 0 (0 = off)");
   }

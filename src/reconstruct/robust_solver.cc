@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 
 #include "cost_functions/leg_model.h"
 
@@ -25,6 +26,16 @@ constexpr double kAnkleHeightPerLeg = 0.039 / 0.491;
 constexpr double kHalfPelvisPerLeg = 0.09 / 0.491 * 0.55;  // hip joint centres, ~0.1 of the leg
 constexpr double kToePerLeg = 0.16;
 constexpr double kHeelPerLeg = 0.08;
+// The two thigh angles in the sagittal plane sum to 16-27 deg on average
+// over the six walking clips of ../shared/data/mocap (SD 7-10 deg): the
+// pelvis's forward tilt. The start value; the solve measures its own.
+constexpr double kThighSumRad = 20.0 * M_PI / 180.0;
+// Facing from the hips' left-right order needs them this far apart in the
+// image, in units of the pixel noise.
+constexpr double kHipOrderPx = 10.0;
+// Knees bent forwards beyond this are mirrored; flexion stays below 150 deg.
+constexpr double kForwardKneeDeg = 10.0;
+constexpr double kMaxKneeFlexion = 150.0 * M_PI / 180.0;
 
 bool Has(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
 
@@ -71,6 +82,7 @@ struct State {
   std::array<double, model::kNumGlobals> glob{};  // Toe-out starts at 0.
   std::vector<unsigned char> stance[2];           // Per frame: the ankle is taken to stand (from the previous stage).
   int period = 0;                                 // Gait cycle in frames (0: not periodic enough to use).
+  double thigh_sum_rad = kThighSumRad;             // The thighs' mean posture (sum of their angles).
 };
 
 class RobustSolver {
@@ -111,13 +123,24 @@ class RobustSolver {
   // Leg and foot angles from the rays' crossings with the leg planes; with
   // feet_only the leg angles stay and only the feet are set.
   void InitialiseAngles(State* s, bool feet_only = false) const;
+  // Turns each heading window to face the way the knees bend (or, seen from
+  // the front or back, the hips' left-right order says); sets alt_ where the
+  // two cues disagree.
+  void InitialiseFacing(State* s);
   double MeanKneeFlexion(const State& s) const;
   // Stage 0: the gross pose with the feet left out and stiff priors; stage 1: everything.
-  void BuildAndSolve(State* s, ReconstructionReport* report, int stage);
+  double BuildAndSolve(State* s, ReconstructionReport* report, int stage);
   void InitialiseFeet(State* s) const;
   // Marks the stance ankles of the current estimate: the lower ankle of a
   // frame (and both in double support), kept where it lasts >= 3 frames.
   void FindStance(State* s) const;
+  // A knee the estimate bends forwards by more than kForwardKneeDeg is put
+  // at the mirror image of its shank about the view ray (seen nearly
+  // edge-on the two look alike, and the fit cannot pass between them: the
+  // straight leg between projects longer).
+  void UnbendKnees(State* s) const;
+  // The median sum of the two thigh angles where both legs are well seen.
+  void FindThighSum(State* s) const;
   // Leg points seen in frame f (hip, knee, ankle; toe and heel where tracked).
   int Seen(int f, int side) const;
   // The gait cycle from the thigh angles of the current estimate where the
@@ -135,6 +158,7 @@ class RobustSolver {
   bool known_lengths_ = false, floor_scale_ = false;
   double leg_ = 1.0;  // thigh + shank in model units (initial when free)
   State state_;
+  std::optional<State> alt_;  // The other initial facing (hips vs knees), when they disagree.
   std::vector<unsigned char> well_seen_[2];  // Per leg and frame: at least 3 of its points seen.
 };
 
@@ -232,33 +256,77 @@ void RobustSolver::Initialise() {
   for (int k = 0; k < win_.count; ++k) s.win[k][model::kHeading] = psi[k];
 
   InitialiseAngles(&s);
-  // 4. Knees bend backwards: a window whose knees bend forwards faces
-  // against its direction of travel (walking backwards, or a stop): turn it
-  // round, then keep the headings continuous.
+  // 4. Which way each window faces.
+  InitialiseFacing(&s);
+}
+
+void RobustSolver::InitialiseFacing(State* s) {
+  // Knees bend backwards: a window whose
+  // knees bend forwards faces against its direction of travel (walking
+  // backwards, or a stop). Seen from the front or the back the knees bend in
+  // depth and say little, but the pelvis is broadside and the hips' left-right
+  // order in the image tells: where the two cues disagree, both facings are
+  // solved (stage 0) and the lower cost wins (Run).
+  std::vector<unsigned char> knee_flip(win_.count, 0), hip_flip(win_.count, 0);
+  const double hip_px = kHipOrderPx * o_.noise_px;
+  bool differ = false;
   for (int k = 0; k < win_.count; ++k) {
     const int c = k * win_.step;
+    const int a = std::max(0, c - win_.step), b = std::min(n_, c + win_.step);
     double flex = 0;
     int count = 0;
-    for (int f = std::max(0, c - win_.step); f < std::min(n_, c + win_.step); ++f) {
+    for (int f = a; f < b; ++f) {
       for (int side = 0; side < 2; ++side) {
         if (!in_.legs[side]) continue;
-        flex += std::sin(s.leg[side][f][1]);
+        flex += std::sin(s->leg[side][f][1]);
         ++count;
       }
     }
-    if (count && flex / count < -0.02) s.win[k][model::kHeading] += M_PI;
+    knee_flip[k] = hip_flip[k] = count && flex / count < -0.02;
+    // Observed left-to-right hip vector along the one this heading predicts
+    // (mean over the window, pixels), and the predicted separation.
+    const double psi = s->win[k][model::kHeading];
+    const Eigen::Vector3d left(std::cos(psi), 0.0, -std::sin(psi));
+    double along = 0, sep = 0;
+    int m = 0;
+    for (int f = a; f < b; ++f) {
+      if (!Obs(f, Joint::kLHip) || !Obs(f, Joint::kRHip)) continue;
+      const Eigen::Vector3d mid(s->mid[f][0], s->mid[f][1], s->mid[f][2]);
+      const Eigen::Vector3d pl = cam_.R * (mid + s->glob[model::kHalfWidth] * left) + cam_.t;
+      const Eigen::Vector3d pr = cam_.R * (mid - s->glob[model::kHalfWidth] * left) + cam_.t;
+      if (pl.z() <= 0 || pr.z() <= 0) continue;
+      const Eigen::Vector2d pred(cam_.fx * (pl.x() / pl.z() - pr.x() / pr.z()),
+                                 cam_.fy * (pl.y() / pl.z() - pr.y() / pr.z()));
+      if (pred.norm() < 1e-9) continue;
+      along += (in_.pixels[f][JointIndex(Joint::kLHip)] - in_.pixels[f][JointIndex(Joint::kRHip)]).dot(pred.normalized());
+      sep += pred.norm();
+      ++m;
+    }
+    if (m > 0 && std::abs(along / m) > hip_px && sep / m > hip_px) hip_flip[k] = along < 0;
+    differ = differ || hip_flip[k] != knee_flip[k];
   }
-  for (int k = 1; k < win_.count; ++k) {
-    double& h = s.win[k][model::kHeading];
-    h += 2 * M_PI * std::round((s.win[k - 1][model::kHeading] - h) / (2 * M_PI));
+  auto face = [&](State* t, const std::vector<unsigned char>& flip) {
+    for (int k = 0; k < win_.count; ++k) {
+      if (flip[k]) t->win[k][model::kHeading] += M_PI;
+    }
+    for (int k = 1; k < win_.count; ++k) {
+      double& h = t->win[k][model::kHeading];
+      h += 2 * M_PI * std::round((t->win[k - 1][model::kHeading] - h) / (2 * M_PI));
+    }
+    InitialiseAngles(t);
+    if (MeanKneeFlexion(*t) < 0) {
+      State flipped = *t;
+      for (auto& w : flipped.win) w[model::kHeading] += M_PI;
+      InitialiseAngles(&flipped);
+      if (MeanKneeFlexion(flipped) > MeanKneeFlexion(*t)) *t = flipped;
+    }
+  };
+  alt_.reset();
+  if (differ) {
+    alt_ = *s;
+    face(&*alt_, hip_flip);
   }
-  InitialiseAngles(&s);
-  if (MeanKneeFlexion(s) < 0) {
-    State flipped = s;
-    for (auto& w : flipped.win) w[model::kHeading] += M_PI;
-    InitialiseAngles(&flipped);
-    if (MeanKneeFlexion(flipped) > MeanKneeFlexion(s)) s = flipped;
-  }
+  face(s, knee_flip);
 }
 
 void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
@@ -399,6 +467,39 @@ void RobustSolver::FindStance(State* s) const {
   }
 }
 
+void RobustSolver::UnbendKnees(State* s) const {
+  const double limit = -kForwardKneeDeg * M_PI / 180.0;
+  for (int side = 0; side < 2; ++side) {
+    if (!in_.legs[side]) continue;
+    for (int f = 0; f < n_; ++f) {
+      std::array<double, 2>& leg = s->leg[side][f];
+      if (leg[1] >= limit) continue;
+      const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
+                                               s->win[win_.Next(f)].data(), win_.Weight(f), side);
+      const Eigen::Vector3d hip = model::Hip(s->mid[f].data(), fr, s->glob.data(), side);
+      const Eigen::Vector3d knee = model::Knee(hip, fr, leg.data(), s->glob.data());
+      // The view ray's angle in the leg plane (from down towards fwd); the
+      // shank's mirror image across the line perpendicular to it looks alike.
+      const Eigen::Vector3d d = (knee - centre_).normalized();
+      const double view = std::atan2(d.dot(fr.fwd), d.dot(fr.down));
+      const double mirrored = 2 * view + M_PI - (leg[0] - leg[1]);
+      const double flexion = std::remainder(leg[0] - mirrored, 2 * M_PI);
+      if (flexion > 0 && flexion < kMaxKneeFlexion) leg[1] = flexion;
+    }
+  }
+}
+
+void RobustSolver::FindThighSum(State* s) const {
+  s->thigh_sum_rad = kThighSumRad;
+  std::vector<double> sums;
+  for (int f = 0; f < n_; ++f) {
+    if (well_seen_[0][f] && well_seen_[1][f]) sums.push_back(s->leg[0][f][0] + s->leg[1][f][0]);
+  }
+  if (sums.size() < 10) return;
+  std::nth_element(sums.begin(), sums.begin() + static_cast<long>(sums.size() / 2), sums.end());
+  s->thigh_sum_rad = sums[sums.size() / 2];
+}
+
 double RobustSolver::MeanKneeFlexion(const State& s) const {
   double sum = 0;
   int count = 0;
@@ -412,7 +513,7 @@ double RobustSolver::MeanKneeFlexion(const State& s) const {
   return count ? sum / count : 0.0;
 }
 
-void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int stage) {
+double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int stage) {
   const bool feet = stage > 0;
   const double stiff = stage > 0 ? 1.0 : 0.3;
   ceres::Problem::Options po;
@@ -547,6 +648,23 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
       }
     }
   }
+  // The thighs swing in antiphase about the pelvis's posture; where the legs
+  // are seen nearly edge-on (from the front or the back) this keeps one thigh
+  // from taking the mirror image of its swing.
+  if (o_.thigh_sum_sigma_deg > 0 && in_.legs[0] && in_.legs[1]) {
+    const double inv = 1.0 / (o_.thigh_sum_sigma_deg * M_PI / 180.0);
+    for (int f = 0; f < n_; ++f) {
+      const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
+                                               s->win[win_.Next(f)].data(), win_.Weight(f), 0);
+      const Eigen::Vector3d d = (Eigen::Vector3d(s->mid[f][0], s->mid[f][1], s->mid[f][2]) - centre_).normalized();
+      // 0 from the side to 53 deg off it, 1 head-on.
+      const double edge_on = std::max(0.0, (std::abs(d.dot(fr.fwd)) - 0.6) / 0.4);
+      if (edge_on <= 0) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ThighSum, 1, 2, 2>(
+                                   new model::ThighSum{s->thigh_sum_rad, edge_on * inv}),
+                               nullptr, s->leg[0][f].data(), s->leg[1][f].data());
+    }
+  }
   const double inv_tilt = 1.0 / (stiff * o_.max_tilt_deg * M_PI / 180.0);
   const double tilt_mean = o_.tilt_mean_deg * M_PI / 180.0;
   const double inv_heading = 1.0 / (45.0 * M_PI / 180.0);
@@ -651,6 +769,7 @@ void RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int sta
                         : summary.IsSolutionUsable() ? ReconstructionReport::Termination::kNoConvergence
                                                      : ReconstructionReport::Termination::kFailure;
   report->message = summary.BriefReport();
+  return summary.final_cost;
 }
 
 JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* report) const {
@@ -730,8 +849,18 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
 
 StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
   Initialise();
-  if (in_.toe || in_.heel || o_.stance_slip_m_s > 0 || o_.cycle_sigma_deg > 0) {
-    BuildAndSolve(&state_, report, 0);
+  if (alt_ || in_.toe || in_.heel || o_.stance_slip_m_s > 0 || o_.cycle_sigma_deg > 0 || o_.thigh_sum_sigma_deg > 0) {
+    const double cost = BuildAndSolve(&state_, report, 0);
+    if (alt_) {
+      ReconstructionReport r = *report;
+      if (BuildAndSolve(&*alt_, &r, 0) < cost) {
+        state_ = std::move(*alt_);
+        *report = r;
+      }
+      alt_.reset();
+    }
+    UnbendKnees(&state_);
+    FindThighSum(&state_);
     InitialiseFeet(&state_);
     FindStance(&state_);
     FindPeriod(&state_);

@@ -144,7 +144,8 @@ class Synth(CliTestCase):
                           "".join(f"{f},{f / 30},{300 + f},200,{305 + f},260,{302 + f},320\n" for f in range(8)))
         out = self.dir / "j.csv"
         for flag, value in (("--prior-tilt-deg", "0"), ("--prior-hip-accel", "-3"), ("--robust-loss-px", "nan"),
-                            ("--prior-stance-slip", "-0.1"), ("--prior-travel-deg", "-1")):
+                            ("--prior-stance-slip", "-0.1"), ("--prior-travel-deg", "-1"),
+                            ("--prior-thigh-sum-deg", "-5")):
             self.assertBadInput(["reconstruct", good, "--camera", "paper", "-o", out, flag, value], [flag], [out])
 
 

@@ -47,6 +47,9 @@ struct LegReconstructorOptions {
   double joint_accel_rad_s2 = 60.0;  // Smoothness of the joint angles (1 sigma of angular acceleration).
   double floor_sigma_m = 0.02;       // How closely the stance ankle keeps its height (extrinsics known).
   double cycle_sigma_deg = 10.0;     // A partly seen leg repeats its angles one gait cycle away (1 sigma; 0 = off).
+  // The two thighs' angles sum to about their median (the pelvis's posture),
+  // 1 sigma, where the legs are seen within ~50 deg of head-on (0 = off).
+  double thigh_sum_sigma_deg = 10.0;
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
   double floor_change_m = 0.01;      // How much that height may drift from one window to the next.
   int max_iterations = 60;

@@ -221,6 +221,17 @@ struct Equal {
   }
 };
 
+// The two thighs swing in antiphase about the pelvis's posture: their angles
+// sum to about mean_rad. One thigh mirrored forwards/backwards breaks this.
+struct ThighSum {
+  double mean_rad, inv_sigma;
+  template <typename T>
+  bool operator()(const T* leg_l, const T* leg_r, T* r) const {
+    r[0] = (leg_l[0] + leg_r[0] - mean_rad) * inv_sigma;
+    return true;
+  }
+};
+
 // Gaussian prior pulling one parameter towards zero.
 struct ZeroPrior {
   int index;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <utility>
 
@@ -122,6 +123,43 @@ TEST(RobustSolver, SubjectWalkingThroughTheImage) {
   auto e = Evaluate(s.truth, *est);
   ASSERT_TRUE(e.ok());
   EXPECT_LT(e->overall.mpjpe_mm, 22.0);
+}
+
+// Knee flexion (degrees, positive backwards) of one leg in the sagittal
+// plane the hips define.
+double KneeFlexionDeg(const JointTrajectories3d& t, size_t f, Side side) {
+  const LegJoints lj = LegOf(side);
+  Eigen::Vector3d left = t.at(f, Joint::kLHip) - t.at(f, Joint::kRHip);
+  left.y() = 0;
+  const Eigen::Vector3d fwd = left.normalized().cross(Eigen::Vector3d::UnitY());
+  auto angle = [&](const Eigen::Vector3d& v) { return std::atan2(v.dot(fwd), -v.y()); };
+  const double thigh = angle(t.at(f, lj.knee) - t.at(f, lj.hip)), shank = angle(t.at(f, lj.ankle) - t.at(f, lj.knee));
+  return std::remainder(thigh - shank, 2 * M_PI) * 180 / M_PI;
+}
+
+// The walk turns left and ends walking away from the camera: seen from
+// behind, the leg planes are edge-on, a knee's forward and backward bends
+// look alike and the knees say nothing about which way the body faces (the
+// hips' left-right order does). Measured at 1 px, 60 deg: 82 mm here (56 mm
+// with seed 7, a knee bent 37 deg forwards) before the facing from the hips,
+// the knee unbending and the thigh-sum prior; 39.5 mm (29 mm) after.
+TEST(RobustSolver, WalkingAwayFromTheCameraKeepsKneesBendingBackwards) {
+  const Scene s = MakeScene("bandai_2_walk-turn-left_normal_001.bvh", 1.0, 60.0);
+  ReconstructionReport report;
+  auto est = SolveKnown(s, &report);
+  ASSERT_TRUE(est.ok()) << est.status().message();
+  ASSERT_EQ(est->num_frames(), s.truth.num_frames());
+  double worst = 0;
+  for (size_t f = 0; f < est->num_frames(); ++f) {
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      if (KneeFlexionDeg(s.truth, f, side) < 0) continue;  // The truth itself hyperextends here.
+      worst = std::min(worst, KneeFlexionDeg(*est, f, side));
+    }
+  }
+  EXPECT_GT(worst, -12.0);
+  auto e = Evaluate(s.truth, *est);
+  ASSERT_TRUE(e.ok());
+  EXPECT_LT(e->overall.mpjpe_mm, 45.0);
 }
 
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
