@@ -1,9 +1,12 @@
 #include "solve_options.h"
 
+#include <functional>
+
 #include "gaitlift/core/text.h"
 #include "gaitlift/io/swap_repair.h"
 #include "gaitlift/io/track_importers.h"
 #include "gaitlift/io/tracks_csv.h"
+#include "progress.h"
 
 namespace gaitlift::cli {
 
@@ -128,7 +131,8 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, LoadTracks(a.tracks, a.format, a.keypoints, a.joint_map, a.fps,
                                                          cam.image_width_px, cam.image_height_px, &warnings, nullptr));
   const std::string swaps = RepairSwaps(&tracks, a.keep_swaps);
-  auto joints = reconstruct::ReconstructLegs(tracks, cam, a.options, report);
+  Progress progress{a.quiet, "reconstruct: segments solved"};
+  auto joints = reconstruct::ReconstructLegs(tracks, cam, a.options, report, std::ref(progress));
   if (!joints.ok()) return joints.status().WithPrefix(a.tracks);
   if (!a.quiet) {
     for (const std::string& w : warnings) err << "warning: " << w << "\n";

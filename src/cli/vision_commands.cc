@@ -4,32 +4,18 @@
 #include <filesystem>
 #include <iostream>
 #include <ostream>
-#include <unistd.h>
 
 #include "command_registry.h"
 #include "gaitlift/camera/camera_model.h"
 #include "gaitlift/core/atomic_file.h"
 #include "gaitlift/core/text.h"
 #include "gaitlift/io/tracks_csv.h"
+#include "progress.h"
 #include "solve_options.h"
 #include "vision_plugin.h"
 
 namespace gaitlift::cli {
 namespace {
-
-// A progress line on stderr, redrawn in place when it is a terminal.
-struct Progress {
-  bool quiet = false;
-  std::string label;
-  int last = -1;
-  void operator()(size_t done, size_t total) {
-    if (quiet || total == 0 || !isatty(STDERR_FILENO)) return;
-    const int pct = static_cast<int>(100 * done / total);
-    if (pct == last) return;
-    last = pct;
-    std::cerr << "\r" << label << " " << pct << " % (" << done << "/" << total << ")" << (done >= total ? "\n" : "") << std::flush;
-  }
-};
 
 struct BoardArgs {
   std::string size = "9x6";

@@ -144,7 +144,7 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
 
 StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const camera::CameraModel& camera,
                                               const LegReconstructorOptions& options,
-                                              ReconstructionReport* report) {
+                                              ReconstructionReport* report, const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
   *report = ReconstructionReport();
   GAITLIFT_RETURN_IF_ERROR(options.Validate());
@@ -178,7 +178,7 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
                          : (in.world_from_extrinsics && !options.normalise) ? "the floor under the stance foot"
                                                                              : "none (normalised, leg length 1)";
   StatusOr<JointTrajectories3d> solved = options.solver == SolverKind::kGa ? SolvePaperGa(in, options, report)
-                                                                           : SolveRobust(in, options, report);
+                                                                           : SolveRobust(in, options, report, progress);
   if (!solved.ok()) return solved.status();
   JointTrajectories3d out = std::move(solved).value();
   report->solver = options.solver == SolverKind::kGa ? "ga" : "robust";

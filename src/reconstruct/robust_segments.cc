@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <string>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -49,7 +50,7 @@ Tracks2d SliceTracks(const Tracks2d& tracks, size_t begin, size_t end) {
 }
 
 StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegReconstructorOptions& options,
-                                          ReconstructionReport* report) {
+                                          ReconstructionReport* report, const ProgressCallback& progress) {
   const int n = static_cast<int>(in.tracks->num_frames());
   const int length = std::max(60, static_cast<int>(std::lround(options.segment_s * in.fps)));
   const int overlap = std::max(8, static_cast<int>(std::lround(1.0 * in.fps)));
@@ -73,9 +74,15 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   std::vector<StatusOr<JointTrajectories3d>> results(segs.size(), Status(Internal("segment not solved")));
   std::vector<ReconstructionReport> reports(segs.size());
   std::atomic<size_t> next{0};
+  size_t done = 0;
+  std::mutex progress_mutex;
   auto work = [&] {
     for (size_t k = next++; k < segs.size(); k = next++) {
       results[k] = SolveRobustSegment(sub_in[k], options, &reports[k]);
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(++done, segs.size());
+      }
     }
   };
   std::vector<std::thread> pool;

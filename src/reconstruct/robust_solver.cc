@@ -39,6 +39,12 @@ constexpr double kMaxKneeFlexion = 150.0 * M_PI / 180.0;
 
 bool Has(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
 
+// How nearly edge-on a leg plane is seen along the unit view direction d:
+// 0 from the side up to 53 deg off it, rising to 1 head-on (or from behind).
+double EdgeOn(const Eigen::Vector3d& d, const model::Frame<double>& fr) {
+  return std::max(0.0, (std::abs(d.dot(fr.fwd)) - 0.6) / 0.4);
+}
+
 // Linear interpolation in time over missing (NaN) entries; ends hold.
 void FillGaps(std::vector<double>* v, double fallback) {
   const int n = static_cast<int>(v->size());
@@ -478,9 +484,12 @@ void RobustSolver::UnbendKnees(State* s) const {
                                                s->win[win_.Next(f)].data(), win_.Weight(f), side);
       const Eigen::Vector3d hip = model::Hip(s->mid[f].data(), fr, s->glob.data(), side);
       const Eigen::Vector3d knee = model::Knee(hip, fr, leg.data(), s->glob.data());
+      // Only where the leg plane is seen within ~50 deg of edge-on; from the
+      // side a forward bend shows and is left to the fit.
+      const Eigen::Vector3d d = (knee - centre_).normalized();
+      if (EdgeOn(d, fr) <= 0) continue;
       // The view ray's angle in the leg plane (from down towards fwd); the
       // shank's mirror image across the line perpendicular to it looks alike.
-      const Eigen::Vector3d d = (knee - centre_).normalized();
       const double view = std::atan2(d.dot(fr.fwd), d.dot(fr.down));
       const double mirrored = 2 * view + M_PI - (leg[0] - leg[1]);
       const double flexion = std::remainder(leg[0] - mirrored, 2 * M_PI);
@@ -656,9 +665,8 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     for (int f = 0; f < n_; ++f) {
       const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
                                                s->win[win_.Next(f)].data(), win_.Weight(f), 0);
-      const Eigen::Vector3d d = (Eigen::Vector3d(s->mid[f][0], s->mid[f][1], s->mid[f][2]) - centre_).normalized();
-      // 0 from the side to 53 deg off it, 1 head-on.
-      const double edge_on = std::max(0.0, (std::abs(d.dot(fr.fwd)) - 0.6) / 0.4);
+      const double edge_on =
+          EdgeOn((Eigen::Vector3d(s->mid[f][0], s->mid[f][1], s->mid[f][2]) - centre_).normalized(), fr);
       if (edge_on <= 0) continue;
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ThighSum, 1, 2, 2>(
                                    new model::ThighSum{s->thigh_sum_rad, edge_on * inv}),

@@ -33,6 +33,6 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
 // world (metres when lengths are known or the floor gives the scale, else
 // leg length 1).
 StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegReconstructorOptions& options,
-                                          ReconstructionReport* report);
+                                          ReconstructionReport* report, const ProgressCallback& progress = {});
 
 }  // namespace gaitlift::reconstruct

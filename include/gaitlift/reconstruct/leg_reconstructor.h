@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -85,8 +86,12 @@ struct ReconstructionReport {
   std::string BriefReport() const;
 };
 
+// Called as long inputs' segments are solved (done, total); from the solver
+// threads, one call at a time.
+using ProgressCallback = std::function<void(size_t done, size_t total)>;
+
 StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const camera::CameraModel& camera,
                                               const LegReconstructorOptions& options,
-                                              ReconstructionReport* report);
+                                              ReconstructionReport* report, const ProgressCallback& progress = {});
 
 }  // namespace gaitlift::reconstruct

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <utility>
+#include <vector>
 
 #include "gaitlift/reconstruct/metrics.h"
 #include "gaitlift/synth/mocap_joints.h"
@@ -193,10 +194,19 @@ TEST(RobustSolver, SegmentsStitchAndKeepTheSummary) {
   const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
   LegReconstructorOptions o;
   o.segment_s = 2.5;  // 6.5 s at 30 fps: four segments of 75 frames, 30 overlapping.
+  o.num_threads = 2;
+  o.thigh_m = s.thigh;
+  o.shank_m = s.shank;
   ReconstructionReport report;
-  auto est = SolveKnown(s, &report, o);
+  std::vector<std::pair<size_t, size_t>> calls;
+  auto est = ReconstructLegs(s.tracks, s.camera, o, &report, [&](size_t done, size_t total) {
+    calls.emplace_back(done, total);
+  });
   ASSERT_TRUE(est.ok()) << est.status().message();
-  EXPECT_NE(report.message.find("segments"), std::string::npos) << report.message;
+  EXPECT_NE(report.message.find("4 segments"), std::string::npos) << report.message;
+  // Progress: once per segment, counting up to the total.
+  ASSERT_EQ(calls.size(), 4u);
+  for (size_t i = 0; i < calls.size(); ++i) EXPECT_EQ(calls[i], std::make_pair(i + 1, size_t{4}));
   EXPECT_EQ(report.frames, s.tracks.num_frames());
   EXPECT_EQ(report.scale_source, "given limb lengths");
   EXPECT_EQ(report.world_source, "camera extrinsics");
