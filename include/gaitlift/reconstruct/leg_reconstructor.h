@@ -43,7 +43,12 @@ struct LegReconstructorOptions {
   double leg_yaw_deg = 5.0;         // Prior on a leg plane's turn from the pelvis heading (1 sigma).
   double pelvis_yaw_deg = 10.0;      // Prior on the pelvis's turn from the heading (1 sigma).
   double travel_heading_deg = 0.0;   // Prior: the heading follows the hips' travel (1 sigma; 0 = off).
-  double pelvis_roll_deg = 5.0;      // Prior on the pelvis's obliquity (1 sigma).
+  // Prior on the pelvis's obliquity (1 sigma). The mocap walks here roll
+  // with SD 2-4 deg, but 10 rather than 5 lets the hips take up what the stick
+  // model misses: MPJPE at 1 px 19.4 -> 18.9 mm over the six clips (ccrig_007
+  // at 60 deg, whose pelvis rolls most, 25.4 -> 23.5), at 2 px and with
+  // dropouts and mistracks lower too.
+  double pelvis_roll_deg = 10.0;
   double hip_accel_m_s2 = 3.0;       // Smoothness of the mid-hip path (1 sigma of acceleration).
   double joint_accel_rad_s2 = 60.0;  // Smoothness of the joint angles (1 sigma of angular acceleration).
   double floor_sigma_m = 0.02;       // How closely the stance ankle keeps its height (extrinsics known).
