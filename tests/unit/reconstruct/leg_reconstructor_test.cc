@@ -143,7 +143,7 @@ double KneeFlexionDeg(const JointTrajectories3d& t, size_t f, Side side) {
 // look alike and the knees say nothing about which way the body faces (the
 // hips' left-right order does). Measured at 1 px, 60 deg: 82 mm here (56 mm
 // with seed 7, a knee bent 37 deg forwards) before the facing from the hips,
-// the knee unbending and the thigh-sum prior; 39.5 mm (29 mm) after.
+// the knee unbending and the thigh-sum prior; 40 mm (29 mm) after.
 TEST(RobustSolver, WalkingAwayFromTheCameraKeepsKneesBendingBackwards) {
   const Scene s = MakeScene("bandai_2_walk-turn-left_normal_001.bvh", 1.0, 60.0);
   ReconstructionReport report;
