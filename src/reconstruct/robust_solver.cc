@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "cost_functions/leg_model.h"
+#include "cost_functions/leg_observation_cost.h"
 
 namespace gaitlift::reconstruct {
 namespace {
@@ -559,15 +560,10 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
       double* mid = s->mid[f].data();
       double* leg = s->leg[side][f].data();
       if (use_feet) {
-        using Cost = model::LegObservations<true>;
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Cost, Cost::kResiduals, kM, 2, 1, 1, kW, kW, kG>(
-                                     new Cost(o)),
-                                 nullptr, mid, leg, &s->foot[side][0][f], &s->foot[side][1][f], wa, wb, glob);
+        problem.AddResidualBlock(new model::LegObservationCost<true>(o), nullptr, mid, leg, &s->foot[side][0][f],
+                                 &s->foot[side][1][f], wa, wb, glob);
       } else {
-        using Cost = model::LegObservations<false>;
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Cost, Cost::kResiduals, kM, 2, kW, kW, kG>(
-                                     new Cost(o)),
-                                 nullptr, mid, leg, wa, wb, glob);
+        problem.AddResidualBlock(new model::LegObservationCost<false>(o), nullptr, mid, leg, wa, wb, glob);
       }
     }
   }

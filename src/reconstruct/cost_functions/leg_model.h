@@ -46,12 +46,10 @@ struct Frame {
   Vec3<T> pelvis_left;      // Direction from the mid-hip to the left hip.
 };
 
-// Plane axes of leg `side` (0 left, 1 right) at interpolation weight w between windows a and b.
+// Plane axes of leg `side` (0 left, 1 right) from the pelvis heading, the
+// leg plane's own heading psi and its tilt.
 template <typename T>
-Frame<T> LegFrame(const T* mid, const T* win_a, const T* win_b, double w, int side) {
-  const T heading = (1.0 - w) * win_a[kHeading] + w * win_b[kHeading];
-  const T psi = heading + (1.0 - w) * win_a[kYawLeft + side] + w * win_b[kYawLeft + side];
-  const T tilt = (1.0 - w) * win_a[kTiltLeft + side] + w * win_b[kTiltLeft + side];
+Frame<T> FrameFromAngles(const T* mid, const T& heading, const T& psi, const T& tilt, int side) {
   Frame<T> f;
   using std::cos;
   using std::sin;
@@ -64,6 +62,22 @@ Frame<T> LegFrame(const T* mid, const T* win_a, const T* win_b, double w, int si
   const T out = side == 0 ? T(1) : T(-1);
   f.down = Vec3<T>(T(0), -cos(tilt), T(0)) + f.left * (out * sin(tilt));
   return f;
+}
+
+// The angles FrameFromAngles takes, at interpolation weight w between windows a and b.
+template <typename T>
+void WindowAngles(const T* win_a, const T* win_b, double w, int side, T* heading, T* psi, T* tilt) {
+  *heading = (1.0 - w) * win_a[kHeading] + w * win_b[kHeading];
+  *psi = *heading + (1.0 - w) * win_a[kYawLeft + side] + w * win_b[kYawLeft + side];
+  *tilt = (1.0 - w) * win_a[kTiltLeft + side] + w * win_b[kTiltLeft + side];
+}
+
+// Plane axes of leg `side` at interpolation weight w between windows a and b.
+template <typename T>
+Frame<T> LegFrame(const T* mid, const T* win_a, const T* win_b, double w, int side) {
+  T heading, psi, tilt;
+  WindowAngles(win_a, win_b, w, side, &heading, &psi, &tilt);
+  return FrameFromAngles(mid, heading, psi, tilt, side);
 }
 
 template <typename T>
@@ -163,25 +177,25 @@ struct LegObservations : LegPoints {
     CauchyScale(cauchy_c2, r + 2 * k);
   }
 
-  // Hip, knee and ankle of the leg.
+  // All the leg's points from its plane's axes; toe and heel only with kFeet.
   template <typename T>
-  void Chain(const T* mid, const T* leg, const T* wa, const T* wb, const T* glob, Frame<T>* fr, Vec3<T>* ankle,
-             T* r) const {
-    *fr = LegFrame(mid, wa, wb, w, side);
-    const Vec3<T> hip = Hip(mid, *fr, glob, side);
-    const Vec3<T> knee = Knee(hip, *fr, leg, glob);
-    *ankle = Ankle(knee, *fr, leg, glob);
+  void Points(const T* mid, const T* leg, const T* toe, const T* heel, const Frame<T>& fr, const T* glob, T* r) const {
+    const Vec3<T> hip = Hip(mid, fr, glob, side);
+    const Vec3<T> knee = Knee(hip, fr, leg, glob);
+    const Vec3<T> ankle = Ankle(knee, fr, leg, glob);
     Point(hip, kPointHip, r);
     Point(knee, kPointKnee, r);
-    Point(*ankle, kPointAnkle, r);
+    Point(ankle, kPointAnkle, r);
+    if constexpr (kFeet) {
+      Point(Vec3<T>(ankle + FootDirection(fr, toe[0], glob, side) * glob[kToeLength]), kPointToe, r);
+      Point(Vec3<T>(ankle + FootDirection(fr, heel[0], glob, side) * glob[kHeelLength]), kPointHeel, r);
+    }
   }
 
   template <typename T>
   bool operator()(const T* mid, const T* leg, const T* wa, const T* wb, const T* glob, T* r) const {
     static_assert(!kFeet);
-    Frame<T> fr;
-    Vec3<T> ankle;
-    Chain(mid, leg, wa, wb, glob, &fr, &ankle, r);
+    Points<T>(mid, leg, nullptr, nullptr, LegFrame(mid, wa, wb, w, side), glob, r);
     return true;
   }
 
@@ -189,11 +203,7 @@ struct LegObservations : LegPoints {
   bool operator()(const T* mid, const T* leg, const T* toe, const T* heel, const T* wa, const T* wb, const T* glob,
                   T* r) const {
     static_assert(kFeet);
-    Frame<T> fr;
-    Vec3<T> ankle;
-    Chain(mid, leg, wa, wb, glob, &fr, &ankle, r);
-    Point(Vec3<T>(ankle + FootDirection(fr, toe[0], glob, side) * glob[kToeLength]), kPointToe, r);
-    Point(Vec3<T>(ankle + FootDirection(fr, heel[0], glob, side) * glob[kHeelLength]), kPointHeel, r);
+    Points(mid, leg, toe, heel, LegFrame(mid, wa, wb, w, side), glob, r);
     return true;
   }
 };

@@ -1,0 +1,123 @@
+// The leg observations' cost function with a narrow Jacobian.
+//
+// A leg's points depend on the two heading windows only through three
+// interpolated angles (pelvis heading, the leg plane's heading, its tilt),
+// and on six of the eight globals. Ceres's AutoDiffCostFunction would carry
+// derivatives for all 29 parameters (27 without feet) through the chain;
+// here the chain runs on jets of those 18 (13) and the window columns are
+// filled by the chain rule through the interpolation weights.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <array>
+
+#include "leg_model.h"
+
+namespace gaitlift::reconstruct::model {
+
+template <bool kFeet>
+class LegObservationCost final
+    : public std::conditional_t<kFeet,
+                                ceres::SizedCostFunction<LegObservations<true>::kResiduals, kNumMid, 2, 1, 1,
+                                                         kNumWindow, kNumWindow, kNumGlobals>,
+                                ceres::SizedCostFunction<LegObservations<false>::kResiduals, kNumMid, 2,
+                                                         kNumWindow, kNumWindow, kNumGlobals>> {
+ public:
+  static constexpr int kResiduals = LegObservations<kFeet>::kResiduals;
+  explicit LegObservationCost(const LegPoints& points) : obs_(points) {}
+
+  bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
+    constexpr int kWa = kFeet ? 4 : 2;  // Parameter block indices.
+    const double* mid = p[0];
+    const double* leg = p[1];
+    const double* toe = kFeet ? p[2] : nullptr;
+    const double* heel = kFeet ? p[3] : nullptr;
+    const double* wa = p[kWa];
+    const double* wb = p[kWa + 1];
+    const double* glob = p[kWa + 2];
+    const int side = obs_.side;
+    const double w = obs_.w;
+    double angles[3];
+    WindowAngles(wa, wb, w, side, &angles[0], &angles[1], &angles[2]);
+    if (jacobians == nullptr) {
+      obs_.Points(mid, leg, toe, heel, FrameFromAngles(mid, angles[0], angles[1], angles[2], side), glob, residuals);
+      return true;
+    }
+
+    // Jet slots: mid, leg, [toe, heel], heading, psi, tilt, then the globals used.
+    using J = ceres::Jet<double, kDims>;
+    std::array<J, kNumMid> jm;
+    std::array<J, 2> jl;
+    std::array<J, 1> jt, jh;
+    std::array<J, 3> ja;
+    std::array<J, kNumGlobals> jg;
+    int k = 0;
+    for (int i = 0; i < kNumMid; ++i) jm[i] = J(mid[i], k++);
+    for (int i = 0; i < 2; ++i) jl[i] = J(leg[i], k++);
+    if constexpr (kFeet) {
+      jt[0] = J(toe[0], k++);
+      jh[0] = J(heel[0], k++);
+    }
+    const int k_angles = k;
+    for (int i = 0; i < 3; ++i) ja[i] = J(angles[i], k++);
+    const int k_glob = k;
+    for (int i = 0; i < kNumGlobals; ++i) jg[i] = J(glob[i]);
+    for (int g : kUsedGlobals) jg[g] = J(glob[g], k++);
+    if constexpr (kFeet) jg[kToeOutLeft + side] = J(glob[kToeOutLeft + side], k_glob + kNumUsedGlobals - 1);
+
+    std::array<J, kResiduals> r;
+    obs_.Points(jm.data(), jl.data(), jt.data(), jh.data(), FrameFromAngles(jm.data(), ja[0], ja[1], ja[2], side),
+                jg.data(), r.data());
+
+    auto put = [&](int block, int size, auto column) {
+      double* jac = jacobians[block];
+      if (jac == nullptr) return;
+      for (int row = 0; row < kResiduals; ++row) {
+        for (int c = 0; c < size; ++c) jac[row * size + c] = column(r[row].v, c);
+      }
+    };
+    for (int row = 0; row < kResiduals; ++row) residuals[row] = r[row].a;
+    put(0, kNumMid, [](const auto& v, int c) { return v[c]; });
+    put(1, 2, [](const auto& v, int c) { return v[kNumMid + c]; });
+    if constexpr (kFeet) {
+      put(2, 1, [](const auto& v, int) { return v[kNumMid + 2]; });
+      put(3, 1, [](const auto& v, int) { return v[kNumMid + 3]; });
+    }
+    // heading = (1-w) a_h + w b_h; psi = heading + (1-w) a_yaw + w b_yaw; tilt likewise.
+    for (int b = 0; b < 2; ++b) {
+      const double weight = b == 0 ? 1.0 - w : w;
+      put(kWa + b, kNumWindow, [&](const auto& v, int c) {
+        if (c == kHeading) return weight * (v[k_angles] + v[k_angles + 1]);
+        if (c == kYawLeft + side) return weight * v[k_angles + 1];
+        if (c == kTiltLeft + side) return weight * v[k_angles + 2];
+        return 0.0;
+      });
+    }
+    put(kWa + 2, kNumGlobals, [&](const auto& v, int c) {
+      for (int i = 0; i < kNumUsedGlobals - (kFeet ? 1 : 0); ++i) {
+        if (kUsedGlobals[i] == c) return v[k_glob + i];
+      }
+      if (kFeet && c == kToeOutLeft + side) return v[k_glob + kNumUsedGlobals - 1];
+      return 0.0;
+    });
+    return true;
+  }
+
+ private:
+  // Globals the points depend on: the feet add the foot lengths and the
+  // side's toe-out (its slot is the last; it is not in kUsedGlobals).
+  static constexpr int kNumUsedGlobals = kFeet ? 6 : 3;
+  static constexpr std::array<int, kFeet ? 5 : 3> kUsedGlobals = [] {
+    if constexpr (kFeet) {
+      return std::array<int, 5>{kHalfWidth, kScale, kThighRatio, kToeLength, kHeelLength};
+    } else {
+      return std::array<int, 3>{kHalfWidth, kScale, kThighRatio};
+    }
+  }();
+  static constexpr int kDims = kNumMid + 2 + (kFeet ? 2 : 0) + 3 + kNumUsedGlobals;
+
+  LegObservations<kFeet> obs_;
+};
+
+}  // namespace gaitlift::reconstruct::model
