@@ -3,10 +3,10 @@ gaitlift_add_library(NAME gaitlift_cli
   PUBLIC_LINK_LIBS gaitlift::core
   PRIVATE_LINK_LIBS gaitlift::io gaitlift::anim gaitlift::camera gaitlift::reconstruct gaitlift::synth gaitlift::export_bvh gaitlift::export_gltf gaitlift::export_diff gaitlift::retarget
                     CLI11::CLI11 ${CMAKE_DL_LIBS})
+
 # The vision commands' types come from the headers; their code (and OpenCV's
 # image and video libraries) from the plugin, loaded when one of them runs
 # (vision_plugin.h): every other command starts without ~230 shared libraries.
-
 add_library(gaitlift_vision_plugin MODULE vision_plugin.cc)
 target_link_libraries(gaitlift_vision_plugin PRIVATE gaitlift::vision)
 set_target_properties(gaitlift_vision_plugin PROPERTIES OUTPUT_NAME gaitlift_vision PREFIX lib

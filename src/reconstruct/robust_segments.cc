@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <string>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 

@@ -268,12 +268,12 @@ void RobustSolver::Initialise() {
 }
 
 void RobustSolver::InitialiseFacing(State* s) {
-  // Knees bend backwards: a window whose
-  // knees bend forwards faces against its direction of travel (walking
-  // backwards, or a stop). Seen from the front or the back the knees bend in
-  // depth and say little, but the pelvis is broadside and the hips' left-right
-  // order in the image tells: where the two cues disagree, both facings are
-  // solved (stage 0) and the lower cost wins (Run).
+  // Knees bend backwards: a window whose knees bend forwards faces against
+  // its direction of travel (walking backwards, or a stop). Seen from the
+  // front or the back the knees bend in depth and say little, but the pelvis
+  // is broadside and the hips' left-right order in the image tells: where the
+  // two cues disagree, both facings are solved (stage 0) and the lower cost
+  // wins (Run).
   std::vector<unsigned char> knee_flip(win_.count, 0), hip_flip(win_.count, 0);
   const double hip_px = kHipOrderPx * o_.noise_px;
   bool differ = false;

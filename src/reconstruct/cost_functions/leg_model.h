@@ -192,6 +192,8 @@ struct LegObservations : LegPoints {
     }
   }
 
+  // The autodiff form over all parameter blocks: the reference the solver's
+  // LegObservationCost (leg_observation_cost.h) is tested against.
   template <typename T>
   bool operator()(const T* mid, const T* leg, const T* wa, const T* wb, const T* glob, T* r) const {
     static_assert(!kFeet);

@@ -25,7 +25,13 @@ class LegObservationCost final
                                                          kNumWindow, kNumWindow, kNumGlobals>> {
  public:
   static constexpr int kResiduals = LegObservations<kFeet>::kResiduals;
-  explicit LegObservationCost(const LegPoints& points) : obs_(points) {}
+  explicit LegObservationCost(const LegPoints& points) : obs_(points) {
+    if constexpr (kFeet) {
+      used_ = {kHalfWidth, kScale, kThighRatio, kToeLength, kHeelLength, kToeOutLeft + points.side};
+    } else {
+      used_ = {kHalfWidth, kScale, kThighRatio};
+    }
+  }
 
   bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
     constexpr int kWa = kFeet ? 4 : 2;  // Parameter block indices.
@@ -63,8 +69,7 @@ class LegObservationCost final
     for (int i = 0; i < 3; ++i) ja[i] = J(angles[i], k++);
     const int k_glob = k;
     for (int i = 0; i < kNumGlobals; ++i) jg[i] = J(glob[i]);
-    for (int g : kUsedGlobals) jg[g] = J(glob[g], k++);
-    if constexpr (kFeet) jg[kToeOutLeft + side] = J(glob[kToeOutLeft + side], k_glob + kNumUsedGlobals - 1);
+    for (int g : used_) jg[g] = J(glob[g], k++);
 
     std::array<J, kResiduals> r;
     obs_.Points(jm.data(), jl.data(), jt.data(), jh.data(), FrameFromAngles(jm.data(), ja[0], ja[1], ja[2], side),
@@ -95,10 +100,9 @@ class LegObservationCost final
       });
     }
     put(kWa + 2, kNumGlobals, [&](const auto& v, int c) {
-      for (int i = 0; i < kNumUsedGlobals - (kFeet ? 1 : 0); ++i) {
-        if (kUsedGlobals[i] == c) return v[k_glob + i];
+      for (int i = 0; i < kNumUsedGlobals; ++i) {
+        if (used_[i] == c) return v[k_glob + i];
       }
-      if (kFeet && c == kToeOutLeft + side) return v[k_glob + kNumUsedGlobals - 1];
       return 0.0;
     });
     return true;
@@ -106,18 +110,12 @@ class LegObservationCost final
 
  private:
   // Globals the points depend on: the feet add the foot lengths and the
-  // side's toe-out (its slot is the last; it is not in kUsedGlobals).
+  // side's toe-out.
   static constexpr int kNumUsedGlobals = kFeet ? 6 : 3;
-  static constexpr std::array<int, kFeet ? 5 : 3> kUsedGlobals = [] {
-    if constexpr (kFeet) {
-      return std::array<int, 5>{kHalfWidth, kScale, kThighRatio, kToeLength, kHeelLength};
-    } else {
-      return std::array<int, 3>{kHalfWidth, kScale, kThighRatio};
-    }
-  }();
   static constexpr int kDims = kNumMid + 2 + (kFeet ? 2 : 0) + 3 + kNumUsedGlobals;
 
   LegObservations<kFeet> obs_;
+  std::array<int, kNumUsedGlobals> used_{};  // Their indices in the globals block, in jet-slot order.
 };
 
 }  // namespace gaitlift::reconstruct::model
