@@ -10,6 +10,7 @@
 
 #include "cost_functions/leg_model.h"
 #include "cost_functions/leg_observation_cost.h"
+#include "cost_functions/narrow_autodiff.h"
 
 namespace gaitlift::reconstruct {
 namespace {
@@ -609,8 +610,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
         const int ka = win_.Index(f);
         const double w0 = win_.Weight(f), w1 = static_cast<double>(f + gap - ka * win_.step) / win_.step;
         if (w1 > 1.0) continue;
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleSlip, 2, kM, kM, 2, 2, kW, kW, kG>(
-                                     new model::AnkleSlip{w0, w1, side, inv_slip}),
+        problem.AddResidualBlock(new model::AnkleSlipCost(model::AnkleSlip{w0, w1, side, inv_slip}),
                                  slip_loss.get(), s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
                                  s->leg[side][f + gap].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
         used = true;
@@ -723,8 +723,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     ceres::LossFunction* floor_loss = new ceres::HuberLoss(2.0);
     for (int f = 0; f < n_; ++f) {
       const int ka = win_.Index(f), kb = win_.Next(f);
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FloorCost, 1, kM, 2, 2, kW, kW, kG>(
-                                   new model::FloorCost{win_.Weight(f), 1.0 / o_.floor_sigma_m}),
+      problem.AddResidualBlock(new model::AnkleFloorCost(model::FloorCost{win_.Weight(f), 1.0 / o_.floor_sigma_m}),
                                floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(),
                                s->win[ka].data(), s->win[kb].data(), glob);
     }

@@ -1,0 +1,106 @@
+// The ankle costs with narrow jets agree with Ceres's autodiff over every
+// parameter: same residuals, same Jacobian blocks (to rounding), with every
+// Jacobian entry written.
+#include "cost_functions/narrow_autodiff.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+namespace gaitlift::reconstruct::model {
+namespace {
+
+struct Params {
+  std::vector<std::vector<double>> blocks;
+  std::vector<const double*> pointers() const {
+    std::vector<const double*> p;
+    for (const auto& b : blocks) p.push_back(b.data());
+    return p;
+  }
+};
+
+std::vector<double> Mid(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  return {0.2 * u(rng), 0.9 + 0.1 * u(rng), 0.3 * u(rng), 0.1 * u(rng), 0.05 * u(rng)};
+}
+std::vector<double> Leg(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  return {0.4 * u(rng), 0.6 + 0.3 * u(rng)};
+}
+std::vector<double> Window(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> w(kNumWindow);
+  for (double& x : w) x = 0.2 * u(rng);
+  w[kHeading] += 1.2;
+  return w;
+}
+const std::vector<double> kGlobals = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15};
+
+void ExpectSame(ceres::CostFunction& reference, ceres::CostFunction& narrow, const Params& x) {
+  const std::vector<int32_t>& sizes = reference.parameter_block_sizes();
+  ASSERT_EQ(sizes, narrow.parameter_block_sizes());
+  const int rows = reference.num_residuals();
+  std::vector<std::vector<double>> ja(sizes.size()), jb(sizes.size());
+  std::vector<double*> pa, pb;
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    ja[i].assign(rows * sizes[i], 0);
+    jb[i].assign(rows * sizes[i], 7);  // Every entry must be written.
+    pa.push_back(ja[i].data());
+    pb.push_back(jb[i].data());
+  }
+  std::vector<double> ra(rows), rb(rows), rc(rows);
+  const std::vector<const double*> p = x.pointers();
+  ASSERT_TRUE(reference.Evaluate(p.data(), ra.data(), pa.data()));
+  ASSERT_TRUE(narrow.Evaluate(p.data(), rb.data(), pb.data()));
+  ASSERT_TRUE(narrow.Evaluate(p.data(), rc.data(), nullptr));
+  for (int r = 0; r < rows; ++r) {
+    EXPECT_NEAR(ra[r], rb[r], 1e-12) << r;
+    EXPECT_NEAR(ra[r], rc[r], 1e-12) << r;
+  }
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    for (size_t e = 0; e < ja[i].size(); ++e) EXPECT_NEAR(ja[i][e], jb[i][e], 1e-9) << "block " << i << " entry " << e;
+  }
+}
+
+TEST(NarrowAutodiff, AnkleSlipMatchesAutodiff) {
+  for (int side : {0, 1}) {
+    for (unsigned seed : {1u, 2u, 3u}) {
+      std::mt19937 rng(seed);
+      const AnkleSlip slip{0.3, 0.35, side, 40.0};
+      Params x{{Mid(rng), Mid(rng), Leg(rng), Leg(rng), Window(rng), Window(rng), kGlobals}};
+      ceres::AutoDiffCostFunction<AnkleSlip, 2, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> reference(
+          new AnkleSlip(slip));
+      AnkleSlipCost narrow(slip);
+      ExpectSame(reference, narrow, x);
+    }
+  }
+}
+
+TEST(NarrowAutodiff, AnkleFloorMatchesAutodiffWhicheverLegIsLower) {
+  int lower_left = 0, lower_right = 0;
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    std::mt19937 rng(seed);
+    const FloorCost floor{0.6, 25.0};
+    Params x{{Mid(rng), Leg(rng), Leg(rng), Window(rng), Window(rng), kGlobals}};
+    x.blocks[3][kFloor] = 0.02;
+    x.blocks[4][kFloor] = -0.01;
+    ceres::AutoDiffCostFunction<FloorCost, 1, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> reference(
+        new FloorCost(floor));
+    AnkleFloorCost narrow(floor);
+    ExpectSame(reference, narrow, x);
+    // Which leg the case tested: both must occur.
+    const Frame<double> fl = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 0);
+    const Frame<double> fr = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 1);
+    const double yl = Ankle(Knee(Hip(x.blocks[0].data(), fl, kGlobals.data(), 0), fl, x.blocks[1].data(), kGlobals.data()),
+                            fl, x.blocks[1].data(), kGlobals.data())[1];
+    const double yr = Ankle(Knee(Hip(x.blocks[0].data(), fr, kGlobals.data(), 1), fr, x.blocks[2].data(), kGlobals.data()),
+                            fr, x.blocks[2].data(), kGlobals.data())[1];
+    ++(yl < yr ? lower_left : lower_right);
+  }
+  EXPECT_GT(lower_left, 0);
+  EXPECT_GT(lower_right, 0);
+}
+
+}  // namespace
+}  // namespace gaitlift::reconstruct::model
