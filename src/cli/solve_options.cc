@@ -1,6 +1,8 @@
 #include "solve_options.h"
 
+#include <algorithm>
 #include <functional>
+#include <thread>
 
 #include "gaitlift/core/text.h"
 #include "gaitlift/io/swap_repair.h"
@@ -75,7 +77,10 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--noise-px", a->options.noise_px, "Expected tracking noise, pixels")->capture_default_str();
   sub->add_option("--window", a->options.window_s, "Heading window length, seconds")->capture_default_str();
   sub->add_option("--max-iterations", a->options.max_iterations, "Solver iterations at most")->capture_default_str();
-  sub->add_option("--threads", a->options.num_threads, "Solver threads (results identical)")->capture_default_str();
+  sub->add_option("--threads", a->threads,
+                  "Threads for the segments of long sequences (0: one per core); the output never depends on it")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   sub->add_option("--seed", a->options.seed, "Seed of the GA")->capture_default_str();
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
   const std::string adv = "Solver priors (advanced)";
@@ -125,6 +130,7 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   }
   if (a.height_m != 0) a.options.height_m = a.height_m;
   a.options.normalise = a.normalise;
+  a.options.num_threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   GAITLIFT_RETURN_IF_ERROR(a.options.Validate());
   GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera));
   std::vector<std::string> warnings;

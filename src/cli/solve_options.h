@@ -20,6 +20,7 @@ struct SolveArgs {
   bool keep_swaps = false;
   std::string format = "auto", keypoints = "auto", joint_map;
   double fps = 30.0;
+  int threads = 0;  // 0: one per core.
   reconstruct::LegReconstructorOptions options;
 };
 

@@ -55,13 +55,14 @@ class Reliability(CliTestCase):
 
     def test_identical_bytes_run_after_run_and_across_threads(self):
         outs = []
-        for i, threads in enumerate(("1", "1", "2")):
+        for i, threads in enumerate(("1", "1", "2", "0")):  # 0: one per core, the default.
             b, g = self.dir / f"r{i}.bvh", self.dir / f"r{i}.glb"
             rc, _, err = run(*self.args, "-o", b, "-o", g, "--threads", threads, "--segment", "2")
             self.assertEqual(rc, 0, err)
             outs.append((b.read_bytes(), g.read_bytes()))
         self.assertEqual(outs[0], outs[1])
         self.assertEqual(outs[0], outs[2])
+        self.assertEqual(outs[0], outs[3])
 
 
 if __name__ == "__main__":
