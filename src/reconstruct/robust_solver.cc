@@ -759,14 +759,15 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  // Dogleg, measured against Levenberg-Marquardt on the six walking clips (1 px with synth seeds 1, 2, 3, 7;
-  // 2 px; drops + mistracks; in image; side and 60 deg): the same MPJPE (mean within 0.1 mm, each case
-  // within 0.7 mm, in image within 2 mm either way) in 25-35 % fewer iterations and 1.1-3.4x fewer
-  // instructions on the real clips (+11 % on the easy procedural treadmill walk of the speed table: one
-  // iteration more) - LM's damping crept along the weakly observed depth directions
-  // (cmu_ccrig_007_04 at 60 deg: 79 iterations in all, 22 with dogleg). Not in a stage-0 solve of a head-on walk
-  // (both facings compared): there the Gauss-Newton step is near singular, dogleg stalled at a higher cost
-  // (bandai_2 at 60 deg: 60 iterations at the cap, MPJPE 28.8 -> 32.7 mm) and LM's damping does better.
+  // Dogleg, measured against Levenberg-Marquardt on the six walking clips (1 px with synth seeds 1, 2, 3,
+  // 7; 2 px; drops + mistracks; in image; side and 60 deg): the same MPJPE (mean within 0.1 mm, each
+  // full-view case within 0.7 mm; in image and at 30 deg within 3.5 mm either way) in 25-35 % fewer
+  // iterations and 1.1-3.4x fewer instructions on the real clips (+11 % on the easy procedural treadmill
+  // walk of the speed table: one iteration more) - LM's damping crept along the weakly observed depth
+  // directions (cmu_ccrig_007_04 at 60 deg: 79 iterations in all, 22 with dogleg). Not in a stage-0 solve
+  // of a head-on walk (both facings compared): there the Gauss-Newton step is near singular, dogleg stalled
+  // at a higher cost (bandai_2 at 60 deg: 60 iterations at the cap, MPJPE 28.8 -> 32.7 mm) and LM's
+  // damping does better.
   so.trust_region_strategy_type = stage == 0 && alt_ ? ceres::LEVENBERG_MARQUARDT : ceres::DOGLEG;
   so.max_num_iterations = o_.max_iterations;
   so.num_threads = 1;  // Threads work across segments; one solve is sequential, so bytes never depend on them.

@@ -98,16 +98,13 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
 
   bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
     if (jacobians == nullptr) return floor_(p[0], p[1], p[2], p[3], p[4], p[5], residuals);
-    double y[2];
-    for (int s = 0; s < 2; ++s) y[s] = AnkleHeight(p, s);
-    const int low = y[0] < y[1] ? 0 : 1;  // The same branch the autodiff form takes.
+    const int low = AnkleHeight(p, 0) < AnkleHeight(p, 1) ? 0 : 1;  // The branch the autodiff form takes.
     const uint32_t win = LegWindowEntries(low) | Bit(kFloor);
     EvaluateNarrow<19, 1, 6, kNumMid + 4 + 2 * kNumWindow + kNumGlobals>(
         {kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals},
         {All(kNumMid), low == 0 ? All(2) : 0u, low == 1 ? All(2) : 0u, win, win, kLegGlobals | Bit(kAnkleHeight)}, p,
         residuals, jacobians, [&](const auto* const* b, auto* r) {
-          const auto fr = LegFrame(b[0], b[3], b[4], floor_.w, low);
-          const auto height = Ankle(Knee(Hip(b[0], fr, b[5], low), fr, b[1 + low], b[5]), fr, b[1 + low], b[5])[1];
+          const auto height = AnkleHeight(b, low);
           const auto level = (1.0 - floor_.w) * b[3][kFloor] + floor_.w * b[4][kFloor];
           r[0] = (height - b[5][kAnkleHeight] - level) * floor_.inv_sigma;
         });
@@ -115,9 +112,11 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
   }
 
  private:
-  double AnkleHeight(const double* const* p, int side) const {
-    const Frame<double> fr = LegFrame(p[0], p[3], p[4], floor_.w, side);
-    return Ankle(Knee(Hip(p[0], fr, p[5], side), fr, p[1 + side], p[5]), fr, p[1 + side], p[5])[1];
+  // The height of leg `side`'s ankle, from this cost's blocks (mid, legs, windows, globals).
+  template <typename T>
+  T AnkleHeight(const T* const* b, int side) const {
+    const Frame<T> fr = LegFrame(b[0], b[3], b[4], floor_.w, side);
+    return Ankle(Knee(Hip(b[0], fr, b[5], side), fr, b[1 + side], b[5]), fr, b[1 + side], b[5])[1];
   }
 
   FloorCost floor_;

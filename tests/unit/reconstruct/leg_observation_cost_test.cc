@@ -7,6 +7,8 @@
 #include <random>
 #include <vector>
 
+#include "cost_function_compare.h"
+
 namespace gaitlift::reconstruct::model {
 namespace {
 
@@ -38,44 +40,17 @@ void Compare(int side, unsigned seed) {
   wb[kHeading] += 1.3;
 
   std::vector<const double*> params = {mid.data(), leg.data()};
-  std::vector<int> sizes = {kNumMid, 2};
-  if (kFeet) {
-    params.insert(params.end(), {toe.data(), heel.data()});
-    sizes.insert(sizes.end(), {1, 1});
-  }
+  if (kFeet) params.insert(params.end(), {toe.data(), heel.data()});
   params.insert(params.end(), {wa.data(), wb.data(), glob.data()});
-  sizes.insert(sizes.end(), {kNumWindow, kNumWindow, kNumGlobals});
 
   using Auto = std::conditional_t<
       kFeet, ceres::AutoDiffCostFunction<LegObservations<true>, LegObservations<true>::kResiduals, kNumMid, 2, 1, 1,
                                          kNumWindow, kNumWindow, kNumGlobals>,
       ceres::AutoDiffCostFunction<LegObservations<false>, LegObservations<false>::kResiduals, kNumMid, 2, kNumWindow,
                                   kNumWindow, kNumGlobals>>;
-  Auto reference(new LegObservations<kFeet>(o));
-  LegObservationCost<kFeet> narrow(o);
-  constexpr int kR = LegObservations<kFeet>::kResiduals;
-  std::vector<std::vector<double>> ja(sizes.size()), jb(sizes.size());
-  std::vector<double*> pa, pb;
-  for (size_t i = 0; i < sizes.size(); ++i) {
-    ja[i].assign(kR * sizes[i], 0);
-    jb[i].assign(kR * sizes[i], 7);  // Every entry must be written.
-    pa.push_back(ja[i].data());
-    pb.push_back(jb[i].data());
-  }
-  double ra[kR], rb[kR];
-  ASSERT_TRUE(reference.Evaluate(params.data(), ra, pa.data()));
-  ASSERT_TRUE(narrow.Evaluate(params.data(), rb, pb.data()));
-  for (int r = 0; r < kR; ++r) EXPECT_NEAR(ra[r], rb[r], 1e-12) << r;
-  for (size_t i = 0; i < sizes.size(); ++i) {
-    for (size_t e = 0; e < ja[i].size(); ++e) EXPECT_NEAR(ja[i][e], jb[i][e], 1e-9) << "block " << i << " entry " << e;
-  }
-  // Without Jacobians, and with a constant block (no Jacobian asked for it).
-  double rc[kR];
-  ASSERT_TRUE(narrow.Evaluate(params.data(), rc, nullptr));
-  for (int r = 0; r < kR; ++r) EXPECT_NEAR(ra[r], rc[r], 1e-12) << r;
-  pb[1] = nullptr;
-  ASSERT_TRUE(narrow.Evaluate(params.data(), rc, pb.data()));
-  for (size_t e = 0; e < ja[0].size(); ++e) EXPECT_NEAR(ja[0][e], jb[0][e], 1e-9);
+  const Auto reference(new LegObservations<kFeet>(o));
+  const LegObservationCost<kFeet> narrow(o);
+  ExpectSameAsReference(reference, narrow, params);
 }
 
 TEST(LegObservationCost, MatchesAutodiffWithFeet) {

@@ -1,12 +1,13 @@
 // The ankle costs with narrow jets agree with Ceres's autodiff over every
-// parameter: same residuals, same Jacobian blocks (to rounding), with every
-// Jacobian entry written.
+// parameter (cost_function_compare.h).
 #include "cost_functions/narrow_autodiff.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 #include <vector>
+
+#include "cost_function_compare.h"
 
 namespace gaitlift::reconstruct::model {
 namespace {
@@ -37,32 +38,6 @@ std::vector<double> Window(std::mt19937& rng) {
 }
 const std::vector<double> kGlobals = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15};
 
-void ExpectSame(ceres::CostFunction& reference, ceres::CostFunction& narrow, const Params& x) {
-  const std::vector<int32_t>& sizes = reference.parameter_block_sizes();
-  ASSERT_EQ(sizes, narrow.parameter_block_sizes());
-  const int rows = reference.num_residuals();
-  std::vector<std::vector<double>> ja(sizes.size()), jb(sizes.size());
-  std::vector<double*> pa, pb;
-  for (size_t i = 0; i < sizes.size(); ++i) {
-    ja[i].assign(rows * sizes[i], 0);
-    jb[i].assign(rows * sizes[i], 7);  // Every entry must be written.
-    pa.push_back(ja[i].data());
-    pb.push_back(jb[i].data());
-  }
-  std::vector<double> ra(rows), rb(rows), rc(rows);
-  const std::vector<const double*> p = x.pointers();
-  ASSERT_TRUE(reference.Evaluate(p.data(), ra.data(), pa.data()));
-  ASSERT_TRUE(narrow.Evaluate(p.data(), rb.data(), pb.data()));
-  ASSERT_TRUE(narrow.Evaluate(p.data(), rc.data(), nullptr));
-  for (int r = 0; r < rows; ++r) {
-    EXPECT_NEAR(ra[r], rb[r], 1e-12) << r;
-    EXPECT_NEAR(ra[r], rc[r], 1e-12) << r;
-  }
-  for (size_t i = 0; i < sizes.size(); ++i) {
-    for (size_t e = 0; e < ja[i].size(); ++e) EXPECT_NEAR(ja[i][e], jb[i][e], 1e-9) << "block " << i << " entry " << e;
-  }
-}
-
 TEST(NarrowAutodiff, AnkleSlipMatchesAutodiff) {
   for (int side : {0, 1}) {
     for (unsigned seed : {1u, 2u, 3u}) {
@@ -72,7 +47,7 @@ TEST(NarrowAutodiff, AnkleSlipMatchesAutodiff) {
       ceres::AutoDiffCostFunction<AnkleSlip, 2, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> reference(
           new AnkleSlip(slip));
       AnkleSlipCost narrow(slip);
-      ExpectSame(reference, narrow, x);
+      ExpectSameAsReference(reference, narrow, x.pointers());
     }
   }
 }
@@ -88,7 +63,7 @@ TEST(NarrowAutodiff, AnkleFloorMatchesAutodiffWhicheverLegIsLower) {
     ceres::AutoDiffCostFunction<FloorCost, 1, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> reference(
         new FloorCost(floor));
     AnkleFloorCost narrow(floor);
-    ExpectSame(reference, narrow, x);
+    ExpectSameAsReference(reference, narrow, x.pointers());
     // Which leg the case tested: both must occur.
     const Frame<double> fl = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 0);
     const Frame<double> fr = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 1);
