@@ -109,6 +109,9 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--prior-thigh-sum-deg", a->options.thigh_sum_sigma_deg,
                   "Seen head-on: the thighs' angles sum to their median, degrees, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);
+  sub->add_option("--prior-foot-deg", a->options.foot_angle_sigma_deg,
+                  "Seen head-on: the foot keeps its median angle to the shank, degrees, 1 sigma (0 off)")
+      ->capture_default_str()->group(adv);
   sub->add_option("--prior-stance-slip", a->options.stance_slip_m_s,
                   "Stance ankle sliding speed, m/s, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);

@@ -46,6 +46,9 @@ Status LegReconstructorOptions::Validate() const {
   if (!(thigh_sum_sigma_deg >= 0) || !std::isfinite(thigh_sum_sigma_deg)) {
     return InvalidArgument("--prior-thigh-sum-deg: must be a number >= 0 (0 = off)");
   }
+  if (!(foot_angle_sigma_deg >= 0) || !std::isfinite(foot_angle_sigma_deg)) {
+    return InvalidArgument("--prior-foot-deg: must be a number >= 0 (0 = off)");
+  }
   if (!(stance_slip_m_s >= 0) || !std::isfinite(stance_slip_m_s)) {
     return InvalidArgument("--prior-stance-slip: must be a number >= 0 (0 = off)");
   }

@@ -38,6 +38,9 @@ constexpr double kHipOrderPx = 10.0;
 // Knees bent forwards beyond this are mirrored; flexion stays below 150 deg.
 constexpr double kForwardKneeDeg = 10.0;
 constexpr double kMaxKneeFlexion = 150.0 * M_PI / 180.0;
+// A knee seen edge-on takes its mirror image where that is this much nearer
+// the flexion one gait cycle away.
+constexpr double kCycleKneeDeg = 15.0;
 
 bool Has(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
 
@@ -91,6 +94,7 @@ struct State {
   std::vector<unsigned char> stance[2];           // Per frame: the ankle is taken to stand (from the previous stage).
   int period = 0;                                 // Gait cycle in frames (0: not periodic enough to use).
   double thigh_sum_rad = kThighSumRad;             // The thighs' mean posture (sum of their angles).
+  double foot_to_shank_rad[2] = {kNaN, kNaN};      // Toe, heel: the median angle to the shank where well seen.
 };
 
 class RobustSolver {
@@ -147,6 +151,12 @@ class RobustSolver {
   // edge-on the two look alike, and the fit cannot pass between them: the
   // straight leg between projects longer).
   void UnbendKnees(State* s) const;
+  // The flexion of the knee's mirror image about the view ray where the leg
+  // plane is seen nearly edge-on and the mirror is a valid bend; else NaN.
+  double MirroredFlexion(const State& s, int side, int f) const;
+  // A knee seen nearly edge-on whose mirror image is much nearer the flexion
+  // one gait cycle before and after takes the mirror (walking repeats).
+  void CycleKnees(State* s) const;
   // The median sum of the two thigh angles where both legs are well seen.
   void FindThighSum(State* s) const;
   // Leg points seen in frame f (hip, knee, ankle; toe and heel where tracked).
@@ -398,7 +408,26 @@ void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
   }
 }
 
-void RobustSolver::InitialiseFeet(State* s) const { InitialiseAngles(s, true); }
+void RobustSolver::InitialiseFeet(State* s) const {
+  InitialiseAngles(s, true);
+  for (int q = 0; q < 2; ++q) {
+    s->foot_to_shank_rad[q] = kNaN;
+    if (!(q == 0 ? in_.toe : in_.heel)) continue;
+    const LegJoints lj[2] = {LegOf(Side::kLeft), LegOf(Side::kRight)};
+    std::vector<double> v;
+    for (int side = 0; side < 2; ++side) {
+      if (!in_.legs[side]) continue;
+      for (int f = 0; f < n_; ++f) {
+        if (!well_seen_[side][f] || !Obs(f, q == 0 ? lj[side].toe : lj[side].heel)) continue;
+        const std::array<double, 2>& leg = s->leg[side][f];
+        v.push_back(std::remainder(s->foot[side][q][f] - (leg[0] - leg[1]), 2 * M_PI));
+      }
+    }
+    if (v.size() < 10) continue;
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    s->foot_to_shank_rad[q] = v[v.size() / 2];
+  }
+}
 
 int RobustSolver::Seen(int f, int side) const {
   const LegJoints lj = LegOf(static_cast<Side>(side));
@@ -475,27 +504,57 @@ void RobustSolver::FindStance(State* s) const {
   }
 }
 
+double RobustSolver::MirroredFlexion(const State& s, int side, int f) const {
+  const std::array<double, 2>& leg = s.leg[side][f];
+  const Frame<double> fr = model::LegFrame(s.mid[f].data(), s.win[win_.Index(f)].data(),
+                                           s.win[win_.Next(f)].data(), win_.Weight(f), side);
+  const Eigen::Vector3d hip = model::Hip(s.mid[f].data(), fr, s.glob.data(), side);
+  const Eigen::Vector3d knee = model::Knee(hip, fr, leg.data(), s.glob.data());
+  // Only where the leg plane is seen within ~50 deg of edge-on; from the
+  // side a bend shows and is left to the fit.
+  const Eigen::Vector3d d = (knee - centre_).normalized();
+  if (EdgeOn(d, fr) <= 0) return kNaN;
+  // The view ray's angle in the leg plane (from down towards fwd); the
+  // shank's mirror image across the line perpendicular to it looks alike.
+  const double view = std::atan2(d.dot(fr.fwd), d.dot(fr.down));
+  const double mirrored = 2 * view + M_PI - (leg[0] - leg[1]);
+  const double flexion = std::remainder(leg[0] - mirrored, 2 * M_PI);
+  return flexion > 0 && flexion < kMaxKneeFlexion ? flexion : kNaN;
+}
+
 void RobustSolver::UnbendKnees(State* s) const {
   const double limit = -kForwardKneeDeg * M_PI / 180.0;
   for (int side = 0; side < 2; ++side) {
     if (!in_.legs[side]) continue;
     for (int f = 0; f < n_; ++f) {
-      std::array<double, 2>& leg = s->leg[side][f];
-      if (leg[1] >= limit) continue;
-      const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
-                                               s->win[win_.Next(f)].data(), win_.Weight(f), side);
-      const Eigen::Vector3d hip = model::Hip(s->mid[f].data(), fr, s->glob.data(), side);
-      const Eigen::Vector3d knee = model::Knee(hip, fr, leg.data(), s->glob.data());
-      // Only where the leg plane is seen within ~50 deg of edge-on; from the
-      // side a forward bend shows and is left to the fit.
-      const Eigen::Vector3d d = (knee - centre_).normalized();
-      if (EdgeOn(d, fr) <= 0) continue;
-      // The view ray's angle in the leg plane (from down towards fwd); the
-      // shank's mirror image across the line perpendicular to it looks alike.
-      const double view = std::atan2(d.dot(fr.fwd), d.dot(fr.down));
-      const double mirrored = 2 * view + M_PI - (leg[0] - leg[1]);
-      const double flexion = std::remainder(leg[0] - mirrored, 2 * M_PI);
-      if (flexion > 0 && flexion < kMaxKneeFlexion) leg[1] = flexion;
+      if (s->leg[side][f][1] >= limit) continue;
+      const double flexion = MirroredFlexion(*s, side, f);
+      if (!std::isnan(flexion)) s->leg[side][f][1] = flexion;
+    }
+  }
+}
+
+void RobustSolver::CycleKnees(State* s) const {
+  if (s->period <= 0) return;
+  const int T = s->period;
+  const double margin = kCycleKneeDeg * M_PI / 180.0;
+  for (int side = 0; side < 2; ++side) {
+    if (!in_.legs[side]) continue;
+    const std::vector<std::array<double, 2>> before = s->leg[side];
+    for (int f = 0; f < n_; ++f) {
+      // The flexion one gait cycle before and after (the mean where both are in the sequence).
+      double sum = 0;
+      int count = 0;
+      for (int g : {f - T, f + T}) {
+        if (g < 0 || g >= n_) continue;
+        sum += before[g][1];
+        ++count;
+      }
+      if (count == 0) continue;
+      const double cycle = sum / count;
+      const double flexion = MirroredFlexion(*s, side, f);
+      if (std::isnan(flexion)) continue;
+      if (std::abs(flexion - cycle) + margin < std::abs(before[f][1] - cycle)) s->leg[side][f][1] = flexion;
     }
   }
 }
@@ -590,6 +649,32 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<1>, 1, 1, 1, 1>(
                                      new model::SecondDifference<1>{{inv_ang}}),
                                  nullptr, &s->foot[side][q][f - 1], &s->foot[side][q][f], &s->foot[side][q][f + 1]);
+      }
+    }
+  }
+  // Seen nearly edge-on, a foot can take its mirror image about the view ray
+  // (the toe 0.1-0.25 m off where the leg walks away); it keeps near its
+  // median angle to the shank there. The clips' angles have SD 7-13 deg;
+  // measured on the six walking clips (1 px, seeds 1, 2, 3, 7; 2 px; drops +
+  // mistracks; in image): weighted like the thigh-sum prior, 10 deg took the
+  // turning walk at 60 deg from 28.8-39.6 to 24.0-26.8 mm and left the side
+  // views within 1.2 mm; everywhere 14-20 deg cost the side views up to 4 mm.
+  if (feet && o_.foot_angle_sigma_deg > 0) {
+    const double inv = 1.0 / (o_.foot_angle_sigma_deg * M_PI / 180.0);
+    for (int side = 0; side < 2; ++side) {
+      if (!in_.legs[side]) continue;
+      for (int f = 0; f < n_; ++f) {
+        const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
+                                                 s->win[win_.Next(f)].data(), win_.Weight(f), side);
+        const double edge_on =
+            EdgeOn((Eigen::Vector3d(s->mid[f][0], s->mid[f][1], s->mid[f][2]) - centre_).normalized(), fr);
+        if (edge_on <= 0) continue;
+        for (int q = 0; q < 2; ++q) {
+          if (std::isnan(s->foot_to_shank_rad[q])) continue;
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootToShank, 1, 2, 1>(
+                                       new model::FootToShank{s->foot_to_shank_rad[q], edge_on * inv}),
+                                   nullptr, s->leg[side][f].data(), &s->foot[side][q][f]);
+        }
       }
     }
   }
@@ -863,7 +948,8 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
 
 StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
   Initialise();
-  if (alt_ || in_.toe || in_.heel || o_.stance_slip_m_s > 0 || o_.cycle_sigma_deg > 0 || o_.thigh_sum_sigma_deg > 0) {
+  if (alt_ || in_.toe || in_.heel || o_.stance_slip_m_s > 0 || o_.cycle_sigma_deg > 0 || o_.thigh_sum_sigma_deg > 0 ||
+      o_.foot_angle_sigma_deg > 0) {
     const double cost = BuildAndSolve(&state_, report, 0);
     if (alt_) {
       ReconstructionReport r = *report;
@@ -874,10 +960,11 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
       alt_.reset();
     }
     UnbendKnees(&state_);
+    FindPeriod(&state_);
+    CycleKnees(&state_);
     FindThighSum(&state_);
     InitialiseFeet(&state_);
     FindStance(&state_);
-    FindPeriod(&state_);
   }
   BuildAndSolve(&state_, report, 1);
   if (report->termination == ReconstructionReport::Termination::kFailure) {

@@ -56,6 +56,10 @@ struct LegReconstructorOptions {
   // The two thighs' angles sum to about their median (the pelvis's posture),
   // 1 sigma, where the legs are seen within ~50 deg of head-on (0 = off).
   double thigh_sum_sigma_deg = 10.0;
+  // The foot's angle to the shank (toe, heel) keeps near its median, 1 sigma,
+  // weighted like the thigh-sum prior: seen head-on a foot can take its
+  // mirror image about the view ray (0 = off).
+  double foot_angle_sigma_deg = 10.0;
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
   double floor_change_m = 0.01;      // How much that height may drift from one window to the next.
   int max_iterations = 60;

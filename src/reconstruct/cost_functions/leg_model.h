@@ -322,6 +322,17 @@ struct ToeOutPrior {
   }
 };
 
+// The foot's angle to the shank in the leg plane (toe or heel; the leg block
+// holds the thigh angle and the knee flexion) about its typical value.
+struct FootToShank {
+  double mean_rad, inv_sigma;
+  template <typename T>
+  bool operator()(const T* leg, const T* foot, T* r) const {
+    r[0] = (foot[0] - (leg[0] - leg[1]) - mean_rad) * inv_sigma;
+    return true;
+  }
+};
+
 // Prior on the pelvis half width relative to the leg length.
 struct PelvisPrior {
   double ratio, inv_sigma_ratio;

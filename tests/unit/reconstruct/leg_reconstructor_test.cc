@@ -163,6 +163,39 @@ TEST(RobustSolver, WalkingAwayFromTheCameraKeepsKneesBendingBackwards) {
   EXPECT_LT(e->overall.mpjpe_mm, 45.0);
 }
 
+// The angle between the shank (knee to ankle) and the foot (ankle to toe).
+double FootToShankDeg(const JointTrajectories3d& t, size_t f, Side side) {
+  const LegJoints lj = LegOf(side);
+  const Eigen::Vector3d shank = t.at(f, lj.ankle) - t.at(f, lj.knee), foot = t.at(f, lj.toe) - t.at(f, lj.ankle);
+  return std::acos(std::clamp(shank.normalized().dot(foot.normalized()), -1.0, 1.0)) * 180 / M_PI;
+}
+
+// Walking away, a foot seen edge-on can take its mirror image about the view
+// ray (the toe 0.2 m off); the foot-angle prior keeps it near its usual angle
+// to the shank. Worst foot-angle error here: 55 deg without it, 23 with (the
+// run without it shows the scene has the mirror to avoid).
+TEST(RobustSolver, WalkingAwayFromTheCameraKeepsTheFeetPointingForwards) {
+  const Scene s = MakeScene("bandai_2_walk-turn-left_normal_001.bvh", 1.0, 60.0);
+  for (double sigma_deg : {0.0, 10.0}) {
+    LegReconstructorOptions o;
+    o.foot_angle_sigma_deg = sigma_deg;
+    ReconstructionReport report;
+    auto est = SolveKnown(s, &report, o);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    double worst = 0;
+    for (size_t f = 0; f < est->num_frames(); ++f) {
+      for (Side side : {Side::kLeft, Side::kRight}) {
+        worst = std::max(worst, std::abs(FootToShankDeg(*est, f, side) - FootToShankDeg(s.truth, f, side)));
+      }
+    }
+    if (sigma_deg > 0) {
+      EXPECT_LT(worst, 35.0);
+    } else {
+      EXPECT_GT(worst, 40.0);
+    }
+  }
+}
+
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
   const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 90.0, 0.05, 0.02);
   ReconstructionReport report;
