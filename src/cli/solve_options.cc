@@ -104,7 +104,7 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--prior-floor-m", a->options.floor_sigma_m, "Stance ankle height spread, m, 1 sigma")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-cycle-deg", a->options.cycle_sigma_deg,
-                  "Partly seen legs repeat their angles one gait cycle away, degrees, 1 sigma (0 off)")
+                  "Legs partly seen or seen head-on repeat their angles one gait cycle away, degrees, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-thigh-sum-deg", a->options.thigh_sum_sigma_deg,
                   "Seen head-on: the thighs' angles sum to their median, degrees, 1 sigma (0 off)")

@@ -704,8 +704,8 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     if (used) static_cast<void>(slip_loss.release());
   }
   // Walking repeats: a leg that is partly out of view (entering or leaving
-  // the image, occluded) takes its angles from one gait cycle before and
-  // after, where it is well seen, instead of extrapolating.
+  // the image, occluded) or seen edge-on takes its angles from one gait
+  // cycle before and after, where it is well seen, instead of extrapolating.
   if (feet && s->period > 0 && o_.cycle_sigma_deg > 0) {
     const double inv = 1.0 / (o_.cycle_sigma_deg * M_PI / 180.0);
     const int T = s->period;
@@ -720,6 +720,23 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
         while (e < n_ && !well_seen_[side][e]) ++e;
         if (e - f >= min_run) std::fill(weak.begin() + f, weak.begin() + e, 1);
         f = e + 1;
+      }
+      // Also where the leg plane is seen nearly edge-on (within ~50 deg of
+      // head-on): depth trades against the leg's angles there with little
+      // change in the image. Measured on the six walking clips (1 px, seeds
+      // 1, 2, 3, 7; 2 px; drops + mistracks; in image): the turning walk at
+      // 1 px 22.3-30.5 -> 19.3-25.5 mm side on, 24.0-26.8 -> 22.1-24.5 at 60
+      // deg (2 px 33.9 -> 30.0, drops + mistracks 24.8 -> 21.5); the others
+      // within +0.5 / -1.2 mm; straight side views have no such frames.
+      // Every frame linked helped the straight walks no more and made the solve
+      // 5x slower (the links across a cycle widen the linear system).
+      for (int f = 0; f < n_; ++f) {
+        if (weak[f]) continue;
+        const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
+                                                 s->win[win_.Next(f)].data(), win_.Weight(f), side);
+        if (EdgeOn((Eigen::Vector3d(s->mid[f][0], s->mid[f][1], s->mid[f][2]) - centre_).normalized(), fr) > 0) {
+          weak[f] = 1;
+        }
       }
       for (int f = 0; f < n_; ++f) {
         if (!weak[f]) continue;

@@ -52,7 +52,9 @@ struct LegReconstructorOptions {
   double hip_accel_m_s2 = 3.0;       // Smoothness of the mid-hip path (1 sigma of acceleration).
   double joint_accel_rad_s2 = 60.0;  // Smoothness of the joint angles (1 sigma of angular acceleration).
   double floor_sigma_m = 0.02;       // How closely the stance ankle keeps its height (extrinsics known).
-  double cycle_sigma_deg = 10.0;     // A partly seen leg repeats its angles one gait cycle away (1 sigma; 0 = off).
+  // A leg partly seen, or seen within ~50 deg of head-on, repeats its angles
+  // one gait cycle away (1 sigma; 0 = off).
+  double cycle_sigma_deg = 10.0;
   // The two thighs' angles sum to about their median (the pelvis's posture),
   // 1 sigma, where the legs are seen within ~50 deg of head-on (0 = off).
   double thigh_sum_sigma_deg = 10.0;

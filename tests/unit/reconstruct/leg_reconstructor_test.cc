@@ -143,7 +143,8 @@ double KneeFlexionDeg(const JointTrajectories3d& t, size_t f, Side side) {
 // look alike and the knees say nothing about which way the body faces (the
 // hips' left-right order does). Measured at 1 px, 60 deg: 82 mm here (56 mm
 // with seed 7, a knee bent 37 deg forwards) before the facing from the hips,
-// the knee unbending and the thigh-sum prior; 40 mm (29 mm) after.
+// the knee unbending and the thigh-sum prior; 40 mm (29 mm) after; 24 mm
+// (22 mm) with the foot-angle prior and the cycle links where seen edge-on.
 TEST(RobustSolver, WalkingAwayFromTheCameraKeepsKneesBendingBackwards) {
   const Scene s = MakeScene("bandai_2_walk-turn-left_normal_001.bvh", 1.0, 60.0);
   ReconstructionReport report;
@@ -160,7 +161,7 @@ TEST(RobustSolver, WalkingAwayFromTheCameraKeepsKneesBendingBackwards) {
   EXPECT_GT(worst, -12.0);
   auto e = Evaluate(s.truth, *est);
   ASSERT_TRUE(e.ok());
-  EXPECT_LT(e->overall.mpjpe_mm, 45.0);
+  EXPECT_LT(e->overall.mpjpe_mm, 30.0);
 }
 
 // The angle between the shank (knee to ankle) and the foot (ankle to toe).
@@ -171,14 +172,19 @@ double FootToShankDeg(const JointTrajectories3d& t, size_t f, Side side) {
 }
 
 // Walking away, a foot seen edge-on can take its mirror image about the view
-// ray (the toe 0.2 m off); the foot-angle prior keeps it near its usual angle
-// to the shank. Worst foot-angle error here: 55 deg without it, 23 with (the
-// run without it shows the scene has the mirror to avoid).
+// ray (the toe 0.2 m off). The foot-angle prior keeps it near its usual angle
+// to the shank, and so do the cycle links where the leg is seen edge-on.
+// Worst foot-angle error here: 55 deg with neither (the scene has the mirror
+// to avoid), 23 with the foot prior alone, 20 with both.
 TEST(RobustSolver, WalkingAwayFromTheCameraKeepsTheFeetPointingForwards) {
   const Scene s = MakeScene("bandai_2_walk-turn-left_normal_001.bvh", 1.0, 60.0);
-  for (double sigma_deg : {0.0, 10.0}) {
+  struct Case {
+    double foot_deg, cycle_deg, below_deg, above_deg;
+  };
+  for (const Case& c : {Case{0, 0, 180, 40}, Case{10, 0, 35, 0}, Case{10, 10, 30, 0}}) {
     LegReconstructorOptions o;
-    o.foot_angle_sigma_deg = sigma_deg;
+    o.foot_angle_sigma_deg = c.foot_deg;
+    o.cycle_sigma_deg = c.cycle_deg;
     ReconstructionReport report;
     auto est = SolveKnown(s, &report, o);
     ASSERT_TRUE(est.ok()) << est.status().message();
@@ -188,11 +194,8 @@ TEST(RobustSolver, WalkingAwayFromTheCameraKeepsTheFeetPointingForwards) {
         worst = std::max(worst, std::abs(FootToShankDeg(*est, f, side) - FootToShankDeg(s.truth, f, side)));
       }
     }
-    if (sigma_deg > 0) {
-      EXPECT_LT(worst, 35.0);
-    } else {
-      EXPECT_GT(worst, 40.0);
-    }
+    EXPECT_LT(worst, c.below_deg) << "foot prior " << c.foot_deg << ", cycle " << c.cycle_deg;
+    EXPECT_GT(worst, c.above_deg) << "foot prior " << c.foot_deg << ", cycle " << c.cycle_deg;
   }
 }
 
