@@ -53,8 +53,10 @@ struct LegReconstructorOptions {
   double joint_accel_rad_s2 = 60.0;  // Smoothness of the joint angles (1 sigma of angular acceleration).
   double floor_sigma_m = 0.02;       // How closely the stance ankle keeps its height (extrinsics known).
   // A leg partly seen, or seen within ~50 deg of head-on, repeats its angles
-  // one gait cycle away (1 sigma; 0 = off).
-  double cycle_sigma_deg = 10.0;
+  // one gait cycle away (1 sigma; 0 = off). 7 rather than 10: on the turning
+  // walk (1 px, seeds 1, 2, 3, 7) the worst 25.5 -> 23.8 mm, elsewhere
+  // within +0.9 / -0.6 mm, the means over 2 px, drops and in image the same.
+  double cycle_sigma_deg = 7.0;
   // The two thighs' angles sum to about their median (the pelvis's posture),
   // 1 sigma, where the legs are seen within ~50 deg of head-on (0 = off).
   double thigh_sum_sigma_deg = 10.0;

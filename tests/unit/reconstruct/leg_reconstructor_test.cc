@@ -181,7 +181,7 @@ TEST(RobustSolver, WalkingAwayFromTheCameraKeepsTheFeetPointingForwards) {
   struct Case {
     double foot_deg, cycle_deg, below_deg, above_deg;
   };
-  for (const Case& c : {Case{0, 0, 180, 40}, Case{10, 0, 35, 0}, Case{10, 10, 30, 0}}) {
+  for (const Case& c : {Case{0, 0, 180, 40}, Case{10, 0, 35, 0}, Case{10, 7, 30, 0}}) {
     LegReconstructorOptions o;
     o.foot_angle_sigma_deg = c.foot_deg;
     o.cycle_sigma_deg = c.cycle_deg;
