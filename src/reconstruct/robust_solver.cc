@@ -154,6 +154,8 @@ class RobustSolver {
   // The flexion of the knee's mirror image about the view ray where the leg
   // plane is seen nearly edge-on and the mirror is a valid bend; else NaN.
   double MirroredFlexion(const State& s, int side, int f) const;
+  // EdgeOn for a leg's plane in frame f, seen from the camera towards the mid-hip.
+  double EdgeOnAt(const State& s, int f, int side) const;
   // A knee seen nearly edge-on whose mirror image is much nearer the flexion
   // one gait cycle before and after takes the mirror (walking repeats).
   void CycleKnees(State* s) const;
@@ -504,6 +506,12 @@ void RobustSolver::FindStance(State* s) const {
   }
 }
 
+double RobustSolver::EdgeOnAt(const State& s, int f, int side) const {
+  const Frame<double> fr = model::LegFrame(s.mid[f].data(), s.win[win_.Index(f)].data(), s.win[win_.Next(f)].data(),
+                                           win_.Weight(f), side);
+  return EdgeOn((Eigen::Vector3d(s.mid[f][0], s.mid[f][1], s.mid[f][2]) - centre_).normalized(), fr);
+}
+
 double RobustSolver::MirroredFlexion(const State& s, int side, int f) const {
   const std::array<double, 2>& leg = s.leg[side][f];
   const Frame<double> fr = model::LegFrame(s.mid[f].data(), s.win[win_.Index(f)].data(),
@@ -654,29 +662,33 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   }
   // Seen nearly edge-on, a foot can take its mirror image about the view ray
   // (the toe 0.1-0.25 m off where the leg walks away); it keeps near its
-  // median angle to the shank there. The clips' angles have SD 7-13 deg;
-  // measured on the six walking clips (1 px, seeds 1, 2, 3, 7; 2 px; drops +
-  // mistracks; in image): weighted like the thigh-sum prior, 10 deg took the
-  // turning walk at 60 deg from 28.8-39.6 to 24.0-26.8 mm and left the side
-  // views within 1.2 mm; everywhere 14-20 deg cost the side views up to 4 mm.
+  // median angle to the shank there (the clips' angles have SD 7-13 deg).
+  // Weighted by the square of edge-on-ness, with a Cauchy loss (a push-off is
+  // no mirror), 10 deg; measured on the walking clips at 1 px (seeds 7, 1),
+  // 2 px, drops + mistracks, in image: side and 60 deg views within -0.5 /
+  // +0 mm of none; from 30 deg off head-on sfu 32.5 -> 20.3 mm, ccrig_002
+  // 21.3 -> 20.6, ccrig_007 32.4 -> 33.2, bandai_1 22.9 -> 26.4 (weighted
+  // linearly and without the loss 33.3). Everywhere 14-20 deg cost the side
+  // views up to 4 mm.
   if (feet && o_.foot_angle_sigma_deg > 0) {
     const double inv = 1.0 / (o_.foot_angle_sigma_deg * M_PI / 180.0);
+    auto foot_loss = std::make_unique<ceres::CauchyLoss>(1.0);
+    bool used = false;
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
       for (int f = 0; f < n_; ++f) {
-        const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
-                                                 s->win[win_.Next(f)].data(), win_.Weight(f), side);
-        const double edge_on =
-            EdgeOn((Eigen::Vector3d(s->mid[f][0], s->mid[f][1], s->mid[f][2]) - centre_).normalized(), fr);
+        const double edge_on = EdgeOnAt(*s, f, side);
         if (edge_on <= 0) continue;
         for (int q = 0; q < 2; ++q) {
           if (std::isnan(s->foot_to_shank_rad[q])) continue;
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootToShank, 1, 2, 1>(
-                                       new model::FootToShank{s->foot_to_shank_rad[q], edge_on * inv}),
-                                   nullptr, s->leg[side][f].data(), &s->foot[side][q][f]);
+                                       new model::FootToShank{s->foot_to_shank_rad[q], edge_on * edge_on * inv}),
+                                   foot_loss.get(), s->leg[side][f].data(), &s->foot[side][q][f]);
+          used = true;
         }
       }
     }
+    if (used) static_cast<void>(foot_loss.release());
   }
   // Stance ankles stay put (found from the previous stage); Cauchy, so a
   // wrong stance label costs little.
@@ -731,12 +743,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
       // Every frame linked helped the straight walks no more and made the solve
       // 5x slower (the links across a cycle widen the linear system).
       for (int f = 0; f < n_; ++f) {
-        if (weak[f]) continue;
-        const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
-                                                 s->win[win_.Next(f)].data(), win_.Weight(f), side);
-        if (EdgeOn((Eigen::Vector3d(s->mid[f][0], s->mid[f][1], s->mid[f][2]) - centre_).normalized(), fr) > 0) {
-          weak[f] = 1;
-        }
+        if (EdgeOnAt(*s, f, side) > 0) weak[f] = 1;
       }
       for (int f = 0; f < n_; ++f) {
         if (!weak[f]) continue;
@@ -761,10 +768,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   if (o_.thigh_sum_sigma_deg > 0 && in_.legs[0] && in_.legs[1]) {
     const double inv = 1.0 / (o_.thigh_sum_sigma_deg * M_PI / 180.0);
     for (int f = 0; f < n_; ++f) {
-      const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
-                                               s->win[win_.Next(f)].data(), win_.Weight(f), 0);
-      const double edge_on =
-          EdgeOn((Eigen::Vector3d(s->mid[f][0], s->mid[f][1], s->mid[f][2]) - centre_).normalized(), fr);
+      const double edge_on = EdgeOnAt(*s, f, 0);
       if (edge_on <= 0) continue;
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ThighSum, 1, 2, 2>(
                                    new model::ThighSum{s->thigh_sum_rad, edge_on * inv}),

@@ -55,14 +55,15 @@ struct LegReconstructorOptions {
   // A leg partly seen, or seen within ~50 deg of head-on, repeats its angles
   // one gait cycle away (1 sigma; 0 = off). 7 rather than 10: on the turning
   // walk (1 px, seeds 1, 2, 3, 7) the worst 25.5 -> 23.8 mm, elsewhere
-  // within +0.9 / -0.6 mm, the means over 2 px, drops and in image the same.
+  // within +0.9 / -0.3 mm, the means over 2 px, drops and in image the same.
   double cycle_sigma_deg = 7.0;
   // The two thighs' angles sum to about their median (the pelvis's posture),
   // 1 sigma, where the legs are seen within ~50 deg of head-on (0 = off).
   double thigh_sum_sigma_deg = 10.0;
-  // The foot's angle to the shank (toe, heel) keeps near its median, 1 sigma,
-  // weighted like the thigh-sum prior: seen head-on a foot can take its
-  // mirror image about the view ray (0 = off).
+  // The foot's angle to the shank (toe, heel) keeps near its median, 1 sigma
+  // (Cauchy), where the leg is seen within ~50 deg of head-on, rising to full
+  // weight head-on: there a foot can take its mirror image about the view ray
+  // (0 = off).
   double foot_angle_sigma_deg = 10.0;
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
   double floor_change_m = 0.01;      // How much that height may drift from one window to the next.

@@ -172,16 +172,16 @@ double FootToShankDeg(const JointTrajectories3d& t, size_t f, Side side) {
 }
 
 // Walking away, a foot seen edge-on can take its mirror image about the view
-// ray (the toe 0.2 m off). The foot-angle prior keeps it near its usual angle
-// to the shank, and so do the cycle links where the leg is seen edge-on.
-// Worst foot-angle error here: 55 deg with neither (the scene has the mirror
-// to avoid), 23 with the foot prior alone, 20 with both.
+// ray (the toe 0.2 m off). The cycle links where the leg is seen edge-on keep
+// it near its angle one gait cycle away. Worst foot-angle error here: 55 deg
+// with neither them nor the foot prior (the scene has the mirror to avoid),
+// 19 with the cycle links alone, 20 with both (the foot prior alone: 61).
 TEST(RobustSolver, WalkingAwayFromTheCameraKeepsTheFeetPointingForwards) {
   const Scene s = MakeScene("bandai_2_walk-turn-left_normal_001.bvh", 1.0, 60.0);
   struct Case {
     double foot_deg, cycle_deg, below_deg, above_deg;
   };
-  for (const Case& c : {Case{0, 0, 180, 40}, Case{10, 0, 35, 0}, Case{10, 7, 30, 0}}) {
+  for (const Case& c : {Case{0, 0, 180, 40}, Case{0, 7, 25, 0}, Case{10, 7, 25, 0}}) {
     LegReconstructorOptions o;
     o.foot_angle_sigma_deg = c.foot_deg;
     o.cycle_sigma_deg = c.cycle_deg;
@@ -197,6 +197,26 @@ TEST(RobustSolver, WalkingAwayFromTheCameraKeepsTheFeetPointingForwards) {
     EXPECT_LT(worst, c.below_deg) << "foot prior " << c.foot_deg << ", cycle " << c.cycle_deg;
     EXPECT_GT(worst, c.above_deg) << "foot prior " << c.foot_deg << ", cycle " << c.cycle_deg;
   }
+}
+
+// Seen from 30 deg off head-on nearly every frame is edge-on; there the foot
+// prior (near its median angle to the shank) is what keeps the joints in
+// place: MPJPE 31.7 mm without it, 28.9 with it.
+TEST(RobustSolver, NearlyHeadOnTheFootPriorKeepsTheLegsInPlace) {
+  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 30.0);
+  double mpjpe_mm[2];
+  for (int with : {0, 1}) {
+    LegReconstructorOptions o;
+    if (!with) o.foot_angle_sigma_deg = 0;
+    ReconstructionReport report;
+    auto est = SolveKnown(s, &report, o);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    auto e = Evaluate(s.truth, *est);
+    ASSERT_TRUE(e.ok());
+    mpjpe_mm[with] = e->overall.mpjpe_mm;
+  }
+  EXPECT_LT(mpjpe_mm[1], 30.0);
+  EXPECT_GT(mpjpe_mm[0] - mpjpe_mm[1], 2.0) << mpjpe_mm[0] << " without the prior, " << mpjpe_mm[1] << " with it";
 }
 
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
