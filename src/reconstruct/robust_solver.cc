@@ -743,7 +743,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
       // Every frame linked helped the straight walks no more and made the solve
       // 5x slower (the links across a cycle widen the linear system).
       for (int f = 0; f < n_; ++f) {
-        if (EdgeOnAt(*s, f, side) > 0) weak[f] = 1;
+        if (!weak[f] && EdgeOnAt(*s, f, side) > 0) weak[f] = 1;
       }
       for (int f = 0; f < n_; ++f) {
         if (!weak[f]) continue;
