@@ -84,10 +84,13 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--seed", a->options.seed, "Seed of the GA")->capture_default_str();
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
   const std::string adv = "Solver priors (advanced)";
-  sub->add_option("--prior-tilt-deg", a->options.max_tilt_deg, "Leg plane tilt from vertical, 1 sigma")
+  sub->add_option("--prior-tilt-deg", a->options.max_tilt_deg, "Leg plane tilt from vertical, each leg, 1 sigma")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-tilt-mean-deg", a->options.tilt_mean_deg,
                   "Leg plane tilt mean, degrees (negative: feet in under the body)")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-stance-width-deg", a->options.stance_width_deg,
+                  "The two leg planes' mean tilt (the stance width) about that mean, 1 sigma (Cauchy)")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg, "Leg plane turn from the heading, 1 sigma")
       ->capture_default_str()->group(adv);

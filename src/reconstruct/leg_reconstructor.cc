@@ -29,6 +29,7 @@ Status LegReconstructorOptions::Validate() const {
   if (!(segment_s >= 2.0) || !std::isfinite(segment_s)) return InvalidArgument("--segment: must be at least 2 seconds");
   const std::pair<const char*, double> sigmas[] = {
       {"--robust-loss-px", robust_loss_px},        {"--prior-tilt-deg", max_tilt_deg},
+      {"--prior-stance-width-deg", stance_width_deg},
       {"--prior-leg-yaw-deg", leg_yaw_deg},        {"--prior-pelvis-yaw-deg", pelvis_yaw_deg},
       {"--prior-pelvis-roll-deg", pelvis_roll_deg}, {"--prior-hip-accel", hip_accel_m_s2},
       {"--prior-joint-accel", joint_accel_rad_s2}, {"--prior-floor-m", floor_sigma_m},

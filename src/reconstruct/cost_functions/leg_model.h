@@ -288,6 +288,18 @@ struct WindowPrior {
   }
 };
 
+// The two legs' mean tilt (the stance width) about tilt_mean_rad: held on
+// top of each leg's own tilt prior, whose difference stays free to follow the
+// pelvis swaying over the stance foot.
+struct StanceWidth {
+  double tilt_mean_rad, inv_sigma;
+  template <typename T>
+  bool operator()(const T* w, T* r) const {
+    r[0] = (0.5 * (w[kTiltLeft] + w[kTiltRight]) - tilt_mean_rad) * inv_sigma;
+    return true;
+  }
+};
+
 struct TiltPrior {
   double tilt_mean_rad, inv_sigma_tilt, inv_sigma_yaw;
   template <typename T>

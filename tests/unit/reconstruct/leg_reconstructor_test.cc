@@ -126,13 +126,18 @@ TEST(RobustSolver, SubjectWalkingThroughTheImage) {
   EXPECT_LT(e->overall.mpjpe_mm, 22.0);
 }
 
+// The pelvis's left, horizontal unit vector.
+Eigen::Vector3d PelvisLeft(const JointTrajectories3d& t, size_t f) {
+  Eigen::Vector3d left = t.at(f, Joint::kLHip) - t.at(f, Joint::kRHip);
+  left.y() = 0;
+  return left.normalized();
+}
+
 // Knee flexion (degrees, positive backwards) of one leg in the sagittal
 // plane the hips define.
 double KneeFlexionDeg(const JointTrajectories3d& t, size_t f, Side side) {
   const LegJoints lj = LegOf(side);
-  Eigen::Vector3d left = t.at(f, Joint::kLHip) - t.at(f, Joint::kRHip);
-  left.y() = 0;
-  const Eigen::Vector3d fwd = left.normalized().cross(Eigen::Vector3d::UnitY());
+  const Eigen::Vector3d fwd = PelvisLeft(t, f).cross(Eigen::Vector3d::UnitY());
   auto angle = [&](const Eigen::Vector3d& v) { return std::atan2(v.dot(fwd), -v.y()); };
   const double thigh = angle(t.at(f, lj.knee) - t.at(f, lj.hip)), shank = angle(t.at(f, lj.ankle) - t.at(f, lj.knee));
   return std::remainder(thigh - shank, 2 * M_PI) * 180 / M_PI;
@@ -217,6 +222,35 @@ TEST(RobustSolver, NearlyHeadOnTheFootPriorKeepsTheLegsInPlace) {
   }
   EXPECT_LT(mpjpe_mm[1], 30.0);
   EXPECT_GT(mpjpe_mm[0] - mpjpe_mm[1], 2.0) << mpjpe_mm[0] << " without the prior, " << mpjpe_mm[1] << " with it";
+}
+
+// The ankles' separation along the pelvis's left axis (the step width), metres.
+double StepWidth(const JointTrajectories3d& t, size_t f) {
+  return (t.at(f, Joint::kLAnkle) - t.at(f, Joint::kRAnkle)).dot(PelvisLeft(t, f));
+}
+
+// Seen side on, the step width is the depth between the feet, weakly seen;
+// holding the legs' mean tilt (the stance width) closer than each leg's own
+// tilt keeps it: on the straight Bandai walk RMS error 45.0 mm with the legs'
+// own priors alone, 40.5 with the stance-width prior, MPJPE 21.1 -> 20.6.
+TEST(RobustSolver, TheStanceWidthPriorKeepsTheStepWidth) {
+  const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
+  double width_rms_mm[2], mpjpe_mm[2];
+  for (int with : {0, 1}) {
+    LegReconstructorOptions o;
+    if (!with) o.stance_width_deg = 10;  // Looser than the legs' own tilt priors: adds nothing.
+    ReconstructionReport report;
+    auto est = SolveKnown(s, &report, o);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    double sum2 = 0;
+    for (size_t f = 0; f < est->num_frames(); ++f) sum2 += std::pow(StepWidth(*est, f) - StepWidth(s.truth, f), 2);
+    width_rms_mm[with] = 1000 * std::sqrt(sum2 / static_cast<double>(est->num_frames()));
+    auto e = Evaluate(s.truth, *est);
+    ASSERT_TRUE(e.ok());
+    mpjpe_mm[with] = e->overall.mpjpe_mm;
+  }
+  EXPECT_GT(width_rms_mm[0] - width_rms_mm[1], 2.5) << width_rms_mm[0] << " mm without, " << width_rms_mm[1] << " with";
+  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 0.2) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
 
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
