@@ -44,8 +44,8 @@ struct LegReconstructorOptions {
   // 1 sigma near the mean, while each leg's own max_tilt_deg leaves their
   // difference free to follow the pelvis swaying over the stance foot.
   // Independent legs alone hold the mean to 5 / sqrt(2) = 3.5 deg; what this
-  // adds has a Cauchy loss (a wide stance escapes it), and a value of 3.5 or
-  // more adds nothing. 2 lowered MPJPE at 1 px (see robust_solver.cc).
+  // adds has a Cauchy loss (a wide stance escapes it), and max_tilt_deg /
+  // sqrt(2) or more adds nothing. 2 lowered MPJPE at 1 px (see robust_solver.cc).
   double stance_width_deg = 2.0;
   double leg_yaw_deg = 5.0;         // Prior on a leg plane's turn from the pelvis heading (1 sigma).
   double pelvis_yaw_deg = 10.0;      // Prior on the pelvis's turn from the heading (1 sigma).
