@@ -90,7 +90,8 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
                   "Leg plane tilt mean, degrees (negative: feet in under the body)")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-stance-width-deg", a->options.stance_width_deg,
-                  "The two leg planes' mean tilt (the stance width) about that mean, 1 sigma (Cauchy)")
+                  "The two leg planes' mean tilt (the stance width) about that mean, 1 sigma (Cauchy; "
+                  "--prior-tilt-deg / sqrt(2) or more: off)")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg, "Leg plane turn from the heading, 1 sigma")
       ->capture_default_str()->group(adv);

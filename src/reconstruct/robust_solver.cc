@@ -791,14 +791,14 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   }
   // The legs' mean tilt: independent legs hold it to max_tilt_deg / sqrt(2);
   // this adds what holds it to stance_width_deg near its mean, with a Cauchy
-  // loss (at 2 sigma) so that a wide stance escapes it. Measured at 1 px on
+  // loss (at 2 sigma of what it adds) so that a wide stance escapes it. Measured at 1 px on
   // the five walking clips, both sides, four noise draws (80 cases): mean
   // 19.6 -> 19.3 mm, the worst (the turning walk from its other side) 37.4 ->
   // 36.2, each case within -2.7 / +0.6 mm but one +3.3 (bandai_2 at -60, seed
   // 3); without the loss (19.2) cmu_cgspeedmax_131_01, which crouches and
   // stands, went 118 -> 129 mm. Width 1.5 and 2.5 deg measured worse.
-  const double extra = 1.0 / std::pow(stiff * o_.stance_width_deg * M_PI / 180.0, 2) - 2.0 * inv_tilt * inv_tilt;
-  if (extra > 0 && in_.legs[0] && in_.legs[1]) {
+  if (o_.stance_width_deg * std::sqrt(2.0) < o_.max_tilt_deg && in_.legs[0] && in_.legs[1]) {
+    const double extra = 1.0 / std::pow(stiff * o_.stance_width_deg * M_PI / 180.0, 2) - 2.0 * inv_tilt * inv_tilt;
     auto width_loss = std::make_unique<ceres::CauchyLoss>(2.0);
     for (int k = 0; k < win_.count; ++k) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::StanceWidth, 1, kW>(
