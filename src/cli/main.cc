@@ -1,5 +1,15 @@
+#include <malloc.h>
+
 #include <iostream>
 
 #include "gaitlift/cli/commands.h"
 
-int main(int argc, char** argv) { return gaitlift::cli::RunCli(argc, argv, std::cout, std::cerr); }
+int main(int argc, char** argv) {
+  // The solver allocates and frees buffers of a few MiB per segment and
+  // stage. glibc serves those from fresh mmap'd pages (each first touch a
+  // page fault, 6-12 % of a solve's time on this project's CI machine) and
+  // unmaps them on free; kept in the heap they are reused instead.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  return gaitlift::cli::RunCli(argc, argv, std::cout, std::cerr);
+}

@@ -77,6 +77,11 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--noise-px", a->options.noise_px, "Expected tracking noise, pixels")->capture_default_str();
   sub->add_option("--window", a->options.window_s, "Heading window length, seconds")->capture_default_str();
   sub->add_option("--max-iterations", a->options.max_iterations, "Solver iterations at most")->capture_default_str();
+  sub->add_option("--minimiser,--minimizer", a->minimiser,
+                  "The robust solver's minimiser: own (sparse banded Cholesky, fast) or ceres (Ceres Solver's, the "
+                  "reference: the same optimum, ~1.5x slower)")
+      ->check(CLI::IsMember({"own", "ceres"}))
+      ->capture_default_str();
   sub->add_option("--threads", a->threads,
                   "Threads for the segments of long sequences (0: one per core); the output never depends on it")
       ->check(CLI::Range(0, 1024))
@@ -130,6 +135,7 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
 StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ostream& err,
                                        reconstruct::ReconstructionReport* report) {
   a.options.solver = a.solver == "ga" ? reconstruct::SolverKind::kGa : reconstruct::SolverKind::kRobust;
+  a.options.ceres_minimiser = a.minimiser == "ceres";
   if (a.thigh_m > 0 || a.shank_m > 0) {
     a.options.thigh_m = a.thigh_m;
     a.options.shank_m = a.shank_m;

@@ -14,6 +14,7 @@ namespace gaitlift::cli {
 struct SolveArgs {
   std::string tracks, camera;
   std::string solver = "robust";
+  std::string minimiser = "own";
   double thigh_m = 0, shank_m = 0, height_m = 0;
   bool normalise = false;
   bool quiet = false;

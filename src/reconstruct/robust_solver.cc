@@ -11,6 +11,7 @@
 #include "cost_functions/leg_model.h"
 #include "cost_functions/leg_observation_cost.h"
 #include "cost_functions/narrow_autodiff.h"
+#include "least_squares.h"
 
 namespace gaitlift::reconstruct {
 namespace {
@@ -594,8 +595,7 @@ double RobustSolver::MeanKneeFlexion(const State& s) const {
 double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int stage) {
   const bool feet = stage > 0;
   const double stiff = stage > 0 ? 1.0 : 0.3;
-  ceres::Problem::Options po;
-  ceres::Problem problem(po);
+  LeastSquaresProblem problem;
   const double inv_px = 1.0 / o_.noise_px;
   const double cauchy_c = o_.robust_loss_px / o_.noise_px;
   double* glob = s->glob.data();
@@ -672,8 +672,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // views up to 4 mm.
   if (feet && o_.foot_angle_sigma_deg > 0) {
     const double inv = 1.0 / (o_.foot_angle_sigma_deg * M_PI / 180.0);
-    auto foot_loss = std::make_unique<ceres::CauchyLoss>(1.0);
-    bool used = false;
+    const ceres::LossFunction* foot_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(1.0));
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
       for (int f = 0; f < n_; ++f) {
@@ -683,12 +682,10 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
           if (std::isnan(s->foot_to_shank_rad[q])) continue;
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootToShank, 1, 2, 1>(
                                        new model::FootToShank{s->foot_to_shank_rad[q], edge_on * edge_on * inv}),
-                                   foot_loss.get(), s->leg[side][f].data(), &s->foot[side][q][f]);
-          used = true;
+                                   foot_loss, s->leg[side][f].data(), &s->foot[side][q][f]);
         }
       }
     }
-    if (used) static_cast<void>(foot_loss.release());
   }
   // Stance ankles stay put (found from the previous stage); Cauchy, so a
   // wrong stance label costs little.
@@ -697,9 +694,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     // the 120 fps SFU walk, 1/60 s costs 0.4 mm MPJPE against every frame, 1/15 s 1.8 mm.
     const int gap = std::max(1, static_cast<int>(std::lround(in_.fps / 60.0)));
     const double inv_slip = 1.0 / (o_.stance_slip_m_s * dt * gap * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
-    // The problem owns a loss only once a block uses it.
-    auto slip_loss = std::make_unique<ceres::CauchyLoss>(1.0);
-    bool used = false;
+    const ceres::LossFunction* slip_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(1.0));
     for (int side = 0; side < 2; ++side) {
       if (s->stance[side].empty()) continue;
       for (int f = 0; f + gap < n_; f += gap) {
@@ -708,12 +703,10 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
         const double w0 = win_.Weight(f), w1 = static_cast<double>(f + gap - ka * win_.step) / win_.step;
         if (w1 > 1.0) continue;
         problem.AddResidualBlock(new model::AnkleSlipCost(model::AnkleSlip{w0, w1, side, inv_slip}),
-                                 slip_loss.get(), s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
+                                 slip_loss, s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
                                  s->leg[side][f + gap].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
-        used = true;
       }
     }
-    if (used) static_cast<void>(slip_loss.release());
   }
   // Walking repeats: a leg that is partly out of view (entering or leaving
   // the image, occluded) or seen edge-on takes its angles from one gait
@@ -799,13 +792,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // stands, went 118 -> 129 mm. Width 1.5 and 2.5 deg measured worse.
   if (o_.stance_width_deg * std::sqrt(2.0) < o_.max_tilt_deg && in_.legs[0] && in_.legs[1]) {
     const double extra = 1.0 / std::pow(stiff * o_.stance_width_deg * M_PI / 180.0, 2) - 2.0 * inv_tilt * inv_tilt;
-    auto width_loss = std::make_unique<ceres::CauchyLoss>(2.0);
+    const ceres::LossFunction* width_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(2.0));
     for (int k = 0; k < win_.count; ++k) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::StanceWidth, 1, kW>(
                                    new model::StanceWidth{tilt_mean, std::sqrt(extra)}),
-                               width_loss.get(), s->win[k].data());
+                               width_loss, s->win[k].data());
     }
-    static_cast<void>(width_loss.release());
   }
   // Heading from the direction of travel, where the subject travels (init speed > 0.3 leg/s).
   if (o_.travel_heading_deg > 0) {
@@ -844,7 +836,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleHeightPrior, 1, kG>(
                                  new model::AnkleHeightPrior{kAnkleHeightPerLeg, 1.0 / 0.03}),
                              nullptr, glob);
-    ceres::LossFunction* floor_loss = new ceres::HuberLoss(2.0);
+    const ceres::LossFunction* floor_loss = problem.AddLoss(std::make_unique<ceres::HuberLoss>(2.0));
     for (int f = 0; f < n_; ++f) {
       const int ka = win_.Index(f), kb = win_.Next(f);
       problem.AddResidualBlock(new model::AnkleFloorCost(model::FloorCost{win_.Weight(f), 1.0 / o_.floor_sigma_m}),
@@ -864,7 +856,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   }
   if (!feet) fixed.push_back(model::kHalfWidth);
   if (!floor) fixed.push_back(model::kAnkleHeight);
-  if (!fixed.empty()) problem.SetManifold(glob, new ceres::SubsetManifold(model::kNumGlobals, fixed));
+  if (!fixed.empty()) problem.SetFixedEntries(glob, fixed);
   if (use_feet && !(use_toe && use_heel)) {
     const int unused = use_toe ? 1 : 0;
     for (int side = 0; side < 2; ++side) {
@@ -881,8 +873,18 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     }
   }
 
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  // Frames in time order, each heading window after the last frame it
+  // spans, the globals last: J'J is then banded.
+  for (int f = 0; f < n_; ++f) {
+    problem.SetOrderingKey(s->mid[f].data(), f);
+    for (int side = 0; side < 2; ++side) {
+      problem.SetOrderingKey(s->leg[side][f].data(), f);
+      for (int q = 0; q < 2; ++q) problem.SetOrderingKey(&s->foot[side][q][f], f);
+    }
+  }
+  for (int k = 0; k < win_.count; ++k) problem.SetOrderingKey(s->win[k].data(), (k + 1) * win_.step - 0.5);
+  LeastSquaresProblem::Options so;
+  so.minimiser = o_.ceres_minimiser ? LeastSquaresProblem::Minimiser::kCeres : LeastSquaresProblem::Minimiser::kOwn;
   // Dogleg, measured against Levenberg-Marquardt on the six walking clips (1 px with synth seeds 1, 2, 3,
   // 7; 2 px; drops + mistracks; in image; side and 60 deg): the same MPJPE (mean within 0.1 mm, each
   // full-view case within 0.7 mm; in image and at 30 deg within 3.5 mm either way) in 25-35 % fewer
@@ -892,21 +894,19 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // of a head-on walk (both facings compared): there the Gauss-Newton step is near singular, dogleg stalled
   // at a higher cost (bandai_2 at 60 deg: 60 iterations at the cap, MPJPE 28.8 -> 32.7 mm) and LM's
   // damping does better.
-  so.trust_region_strategy_type = stage == 0 && alt_ ? ceres::LEVENBERG_MARQUARDT : ceres::DOGLEG;
-  so.max_num_iterations = o_.max_iterations;
-  so.num_threads = 1;  // Threads work across segments; one solve is sequential, so bytes never depend on them.
+  so.step = stage == 0 && alt_ ? LeastSquaresProblem::Step::kLevenbergMarquardt : LeastSquaresProblem::Step::kDogleg;
+  so.max_iterations = o_.max_iterations;  // One solve is sequential (threads work across segments), so bytes never depend on them.
   // Measured on the six walking clips at 1 px (side and 60 deg, with LM): 1e-6 / 1e-7
   // take ~30 % fewer iterations than 1e-8 / 1e-9 for the same MPJPE (to 0.1 mm); 1e-5 saves
   // iterations on some clips and adds them on others, 1e-4 costs up to 8 mm (it flips stage-0 choices).
   so.function_tolerance = 1e-6;
   so.parameter_tolerance = 1e-7;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  report->termination = summary.termination_type == ceres::CONVERGENCE ? ReconstructionReport::Termination::kConverged
-                        : summary.IsSolutionUsable() ? ReconstructionReport::Termination::kNoConvergence
+  const LeastSquaresProblem::Summary summary = problem.Solve(so);
+  using Termination = LeastSquaresProblem::Summary::Termination;
+  report->termination = summary.termination == Termination::kConvergence ? ReconstructionReport::Termination::kConverged
+                        : summary.termination == Termination::kNoConvergence ? ReconstructionReport::Termination::kNoConvergence
                                                      : ReconstructionReport::Termination::kFailure;
-  report->message = summary.BriefReport();
+  report->message = summary.message;
   return summary.final_cost;
 }
 

@@ -12,6 +12,7 @@
 
 #include <array>
 
+#include "../least_squares.h"
 #include "leg_model.h"
 
 namespace gaitlift::reconstruct::model {
@@ -22,7 +23,8 @@ class LegObservationCost final
                                 ceres::SizedCostFunction<LegObservations<true>::kResiduals, kNumMid, 2, 1, 1,
                                                          kNumWindow, kNumWindow, kNumGlobals>,
                                 ceres::SizedCostFunction<LegObservations<false>::kResiduals, kNumMid, 2,
-                                                         kNumWindow, kNumWindow, kNumGlobals>> {
+                                                         kNumWindow, kNumWindow, kNumGlobals>>,
+      public DependsOnEntries {
  public:
   static constexpr int kResiduals = LegObservations<kFeet>::kResiduals;
   explicit LegObservationCost(const LegPoints& points) : obs_(points) {
@@ -31,6 +33,19 @@ class LegObservationCost final
     } else {
       used_ = {kHalfWidth, kScale, kThighRatio};
     }
+  }
+
+  uint32_t UsedEntries(int block) const override {
+    constexpr int kWa = kFeet ? 4 : 2;
+    if (block == kWa || block == kWa + 1) {
+      return 1u << kHeading | 1u << (kYawLeft + obs_.side) | 1u << (kTiltLeft + obs_.side);
+    }
+    if (block == kWa + 2) {
+      uint32_t used = 0;
+      for (int g : used_) used |= 1u << g;
+      return used;
+    }
+    return ~0u;
   }
 
   bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {

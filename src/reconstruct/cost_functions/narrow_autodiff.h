@@ -16,6 +16,7 @@
 #include <cassert>
 #include <cstdint>
 
+#include "../least_squares.h"
 #include "leg_model.h"
 
 namespace gaitlift::reconstruct::model {
@@ -71,9 +72,15 @@ constexpr uint32_t LegWindowEntries(int side) {
 constexpr uint32_t kLegGlobals = Bit(kHalfWidth) | Bit(kScale) | Bit(kThighRatio);
 
 // The stance ankle stays put (AnkleSlip): jets of 23 instead of 34.
-class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> {
+class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals>,
+                            public DependsOnEntries {
  public:
   explicit AnkleSlipCost(const AnkleSlip& slip) : slip_(slip) {}
+
+  uint32_t UsedEntries(int block) const override {
+    constexpr uint32_t kAll[7] = {All(kNumMid), All(kNumMid), All(2), All(2), 0u, 0u, kLegGlobals};
+    return block == 4 || block == 5 ? LegWindowEntries(slip_.side) : kAll[block];
+  }
 
   bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
     if (jacobians == nullptr) return slip_(p[0], p[1], p[2], p[3], p[4], p[5], p[6], residuals);
@@ -92,9 +99,17 @@ class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid,
 // The lower ankle stands on the floor (FloorCost). Only the lower leg's
 // chain is differentiated (the other's derivatives are zero, as in the
 // autodiff form): jets of 19 instead of 29, over one leg instead of two.
-class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> {
+class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals>,
+                             public DependsOnEntries {
  public:
   explicit AnkleFloorCost(const FloorCost& floor) : floor_(floor) {}
+
+  // Either leg may be the lower one.
+  uint32_t UsedEntries(int block) const override {
+    constexpr uint32_t kWin = LegWindowEntries(0) | LegWindowEntries(1) | Bit(kFloor);
+    constexpr uint32_t kUsed[6] = {All(kNumMid), All(2), All(2), kWin, kWin, kLegGlobals | Bit(kAnkleHeight)};
+    return kUsed[block];
+  }
 
   bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
     if (jacobians == nullptr) return floor_(p[0], p[1], p[2], p[3], p[4], p[5], residuals);

@@ -1,6 +1,7 @@
 // Checks a hand-made Ceres cost function against a reference (Ceres's
 // autodiff over every parameter): same residuals, same Jacobian blocks (to
-// rounding), every Jacobian entry written, and the same again without
+// rounding), every Jacobian entry written, zero columns where it says it
+// does not depend on an entry, and the same again without
 // Jacobians and with one block held constant (no Jacobian asked for it).
 #pragma once
 
@@ -8,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <vector>
+
+#include "least_squares.h"
 
 namespace gaitlift::reconstruct::model {
 
@@ -33,6 +36,16 @@ inline void ExpectSameAsReference(const ceres::CostFunction& reference, const ce
   for (int r = 0; r < rows; ++r) EXPECT_NEAR(ra[r], rb[r], 1e-12) << r;
   for (size_t i = 0; i < sizes.size(); ++i) {
     for (size_t e = 0; e < ja[i].size(); ++e) EXPECT_NEAR(ja[i][e], jb[i][e], 1e-9) << "block " << i << " entry " << e;
+  }
+  // Columns the cost says it does not depend on are zero in the reference.
+  if (const auto* depends = dynamic_cast<const DependsOnEntries*>(&narrow)) {
+    for (size_t i = 0; i < sizes.size(); ++i) {
+      const uint32_t used = depends->UsedEntries(static_cast<int>(i));
+      for (int c = 0; c < sizes[i]; ++c) {
+        if (used >> c & 1u) continue;
+        for (int r = 0; r < rows; ++r) EXPECT_EQ(ja[i][r * sizes[i] + c], 0.0) << "block " << i << " entry " << c;
+      }
+    }
   }
   ASSERT_TRUE(narrow.Evaluate(params.data(), rc.data(), nullptr));
   for (int r = 0; r < rows; ++r) EXPECT_NEAR(ra[r], rc[r], 1e-12) << r;

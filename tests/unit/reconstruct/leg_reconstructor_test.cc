@@ -78,6 +78,31 @@ TEST(RobustSolver, SideAndObliqueViewsAt1pxWithin30mm) {
   }
 }
 
+// The own minimiser (the default) and Ceres's, the reference, stop at the
+// same optimum of the same problem: every joint within 1 mm. Measured on
+// the six walking clips at 1 px (side, 60 deg, other side, two noise
+// draws; 2 px; drops + mistracks; in image): MPJPE within -0.04 / +0.17 mm
+// in 72 cases, 1.5x faster in all.
+TEST(RobustSolver, OwnMinimiserStopsAtCeresOptimum) {
+  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 60.0, 0.05, 0.02);
+  LegReconstructorOptions o;
+  ReconstructionReport own_report, ceres_report;
+  auto own = SolveKnown(s, &own_report, o);
+  o.ceres_minimiser = true;
+  auto ref = SolveKnown(s, &ceres_report, o);
+  ASSERT_TRUE(own.ok() && ref.ok());
+  EXPECT_EQ(own_report.termination, ReconstructionReport::Termination::kConverged) << own_report.message;
+  double worst = 0;
+  for (size_t f = 0; f < own->num_frames(); ++f) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (own->has_joint[j]) worst = std::max(worst, (own->positions[f][j] - ref->positions[f][j]).norm());
+    }
+  }
+  EXPECT_LT(worst, 1e-3) << "m";
+  EXPECT_NEAR(own_report.rms_reprojection_error_px, ceres_report.rms_reprojection_error_px, 1e-3);
+  EXPECT_EQ(own_report.outliers, ceres_report.outliers);
+}
+
 // Feet do not skate: where the true ankle stands (the lower ankle, moving
 // under 0.3 m/s), the estimated one moves little. Measured at 1 px on this
 // walk: 0.10 m/s with the stance prior, 0.19 m/s without (truth 0.05).

@@ -1,0 +1,217 @@
+// The robust solver's own minimiser against Ceres's on small problems whose
+// optimum is known or that Ceres solves as the reference: curve fitting
+// with and without a robust loss, held entries and blocks, a time series
+// in any variable order, and a variable no residual moves.
+#include "least_squares.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace gaitlift::reconstruct {
+namespace {
+
+using Minimiser = LeastSquaresProblem::Minimiser;
+using Step = LeastSquaresProblem::Step;
+
+// y = exp(m x + c).
+struct ExpResidual {
+  double x, y;
+  template <typename T>
+  bool operator()(const T* m, const T* c, T* r) const {
+    r[0] = y - exp(m[0] * x + c[0]);
+    return true;
+  }
+};
+
+struct Samples {
+  std::vector<double> x, y;
+};
+
+Samples MakeSamples(int outliers) {
+  Samples s;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (int i = 0; i < 60; ++i) {
+    const double x = i / 12.0;
+    s.x.push_back(x);
+    s.y.push_back(std::exp(0.3 * x + 0.1) + noise(rng) + (i % 12 == 5 && outliers-- > 0 ? 3.0 : 0.0));
+  }
+  return s;
+}
+
+struct Fit {
+  double m = 0, c = 0;
+  LeastSquaresProblem::Summary summary;
+};
+
+Fit FitExp(const Samples& s, Minimiser minimiser, Step step, double cauchy = 0) {
+  Fit fit;
+  LeastSquaresProblem p;
+  const ceres::LossFunction* loss = cauchy > 0 ? p.AddLoss(std::make_unique<ceres::CauchyLoss>(cauchy)) : nullptr;
+  for (size_t i = 0; i < s.x.size(); ++i) {
+    p.AddResidualBlock(new ceres::AutoDiffCostFunction<ExpResidual, 1, 1, 1>(new ExpResidual{s.x[i], s.y[i]}), loss,
+                       &fit.m, &fit.c);
+  }
+  LeastSquaresProblem::Options o;
+  o.minimiser = minimiser;
+  o.step = step;
+  o.function_tolerance = 1e-12;
+  o.parameter_tolerance = 1e-12;
+  fit.summary = p.Solve(o);
+  return fit;
+}
+
+TEST(LeastSquares, FitsACurveToTheSameOptimumAsCeres) {
+  const Samples s = MakeSamples(0);
+  for (Step step : {Step::kDogleg, Step::kLevenbergMarquardt}) {
+    const Fit ref = FitExp(s, Minimiser::kCeres, step);
+    const Fit own = FitExp(s, Minimiser::kOwn, step);
+    EXPECT_EQ(own.summary.termination, LeastSquaresProblem::Summary::Termination::kConvergence) << own.summary.message;
+    EXPECT_NEAR(own.m, ref.m, 1e-7);
+    EXPECT_NEAR(own.c, ref.c, 1e-7);
+    EXPECT_NEAR(own.summary.final_cost, ref.summary.final_cost, 1e-10 * ref.summary.final_cost);
+    EXPECT_NEAR(own.m, 0.3, 0.02);  // And near the truth.
+    EXPECT_NEAR(own.c, 0.1, 0.05);
+    EXPECT_NEAR(own.summary.initial_cost, ref.summary.initial_cost, 1e-9 * ref.summary.initial_cost);
+  }
+}
+
+TEST(LeastSquares, ARobustLossGivesCeresOptimumAndResistsOutliers) {
+  const Samples s = MakeSamples(4);
+  const Fit plain = FitExp(s, Minimiser::kOwn, Step::kDogleg);
+  for (Step step : {Step::kDogleg, Step::kLevenbergMarquardt}) {
+    const Fit ref = FitExp(s, Minimiser::kCeres, step, 0.1);
+    const Fit own = FitExp(s, Minimiser::kOwn, step, 0.1);
+    EXPECT_NEAR(own.m, ref.m, 1e-6);
+    EXPECT_NEAR(own.c, ref.c, 1e-6);
+    EXPECT_NEAR(own.summary.final_cost, ref.summary.final_cost, 1e-9 * ref.summary.final_cost);
+    EXPECT_LT(std::abs(own.m - 0.3), 0.5 * std::abs(plain.m - 0.3));  // The loss does its job.
+  }
+}
+
+// A point in 3D pulled to a target by a residual over all three entries
+// and a second block: entry 1 held, a constant block left alone.
+struct Pull {
+  double target[3];
+  template <typename T>
+  bool operator()(const T* p, const T* q, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = p[i] + q[0] - target[i];
+    return true;
+  }
+};
+
+TEST(LeastSquares, HeldEntriesAndConstantBlocksStayPut) {
+  for (Minimiser minimiser : {Minimiser::kOwn, Minimiser::kCeres}) {
+    double p[3] = {0, 5, 0}, q[1] = {1}, p2[3] = {0, 0, 0}, q2[1] = {2};
+    LeastSquaresProblem prob;
+    prob.AddResidualBlock(new ceres::AutoDiffCostFunction<Pull, 3, 3, 1>(new Pull{{1, 2, 3}}), nullptr, p, q);
+    prob.AddResidualBlock(new ceres::AutoDiffCostFunction<Pull, 3, 3, 1>(new Pull{{4, 4, 4}}), nullptr, p2, q2);
+    prob.SetFixedEntries(p, {1});
+    prob.SetParameterBlockConstant(q2);
+    EXPECT_TRUE(prob.HasParameterBlock(q2));
+    EXPECT_FALSE(prob.HasParameterBlock(&p[1]));
+    LeastSquaresProblem::Options o;
+    o.minimiser = minimiser;
+    const auto sum = prob.Solve(o);
+    EXPECT_EQ(sum.termination, LeastSquaresProblem::Summary::Termination::kConvergence) << sum.message;
+    EXPECT_EQ(p[1], 5.0);
+    EXPECT_EQ(q2[0], 2.0);
+    // p0 + q = 1, p2 + q = 3 (p1 = 5 held: residual 5 + q - 2), so
+    // minimise (p0+q-1)^2 + (q+3)^2 + (p2+q-3)^2 over p0, p2, q: q = -3.
+    EXPECT_NEAR(q[0], -3.0, 1e-6);
+    EXPECT_NEAR(p[0], 4.0, 1e-6);
+    EXPECT_NEAR(p[2], 6.0, 1e-6);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(p2[i], 2.0, 1e-6);
+  }
+}
+
+// Smoothing a noisy 2D track: data terms and second differences, a banded
+// J'J. The optimum does not depend on the variable order.
+struct Data {
+  double z[2];
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    r[0] = (x[0] - z[0]) * 10.0;
+    r[1] = (sin(x[1]) - sin(z[1])) * 10.0;  // Mildly nonlinear.
+    return true;
+  }
+};
+struct Smooth {
+  template <typename T>
+  bool operator()(const T* a, const T* b, const T* c, T* r) const {
+    for (int i = 0; i < 2; ++i) r[i] = (a[i] - 2.0 * b[i] + c[i]) * 30.0;
+    return true;
+  }
+};
+
+std::vector<std::array<double, 2>> SmoothTrack(Minimiser minimiser, int order) {
+  const int n = 200;
+  std::vector<std::array<double, 2>> x(n, {0.0, 0.0});
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  LeastSquaresProblem p;
+  for (int t = 0; t < n; ++t) {
+    const double z[2] = {std::cos(t * 0.05) + noise(rng), 0.5 * std::sin(t * 0.03) + noise(rng)};
+    p.AddResidualBlock(new ceres::AutoDiffCostFunction<Data, 2, 2>(new Data{{z[0], z[1]}}), nullptr, x[t].data());
+  }
+  for (int t = 1; t + 1 < n; ++t) {
+    p.AddResidualBlock(new ceres::AutoDiffCostFunction<Smooth, 2, 2, 2, 2>(new Smooth), nullptr, x[t - 1].data(),
+                       x[t].data(), x[t + 1].data());
+  }
+  for (int t = 0; t < n; ++t) {
+    if (order == 1) p.SetOrderingKey(x[t].data(), t);
+    if (order == 2) p.SetOrderingKey(x[t].data(), -t);
+    if (order == 3) p.SetOrderingKey(x[t].data(), (t * 37) % n);  // Scattered: more fill, same answer.
+  }
+  LeastSquaresProblem::Options o;
+  o.minimiser = minimiser;
+  o.function_tolerance = 1e-12;
+  o.parameter_tolerance = 1e-12;
+  EXPECT_EQ(p.Solve(o).termination, LeastSquaresProblem::Summary::Termination::kConvergence);
+  return x;
+}
+
+TEST(LeastSquares, ATimeSeriesGivesCeresOptimumInAnyVariableOrder) {
+  const auto ref = SmoothTrack(Minimiser::kCeres, 0);
+  const auto first = SmoothTrack(Minimiser::kOwn, 0);
+  for (int order : {0, 1, 2, 3}) {
+    const auto own = SmoothTrack(Minimiser::kOwn, order);
+    for (size_t t = 0; t < ref.size(); ++t) {
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_NEAR(own[t][i], ref[t][i], 1e-6) << "order " << order << " t " << t;  // Within the tolerances.
+        EXPECT_NEAR(own[t][i], first[t][i], 1e-9) << "order " << order << " t " << t;  // To rounding.
+      }
+    }
+  }
+}
+
+// The residual does not depend on x[1]: J'J is singular there. The step
+// leaves it where it is and the rest converges.
+struct OnlyFirst {
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    r[0] = x[0] * x[0] - 4.0;
+    return true;
+  }
+};
+
+TEST(LeastSquares, AVariableNoResidualMovesStaysWhereItIs) {
+  double x[2] = {1.0, 7.0};
+  LeastSquaresProblem p;
+  p.AddResidualBlock(new ceres::AutoDiffCostFunction<OnlyFirst, 1, 2>(new OnlyFirst), nullptr, x);
+  LeastSquaresProblem::Options o;
+  for (Step step : {Step::kDogleg, Step::kLevenbergMarquardt}) {
+    x[0] = 1.0;
+    o.step = step;
+    const auto sum = p.Solve(o);
+    EXPECT_EQ(sum.termination, LeastSquaresProblem::Summary::Termination::kConvergence) << sum.message;
+    EXPECT_NEAR(x[0], 2.0, 1e-4);
+    EXPECT_EQ(x[1], 7.0);
+  }
+}
+
+}  // namespace
+}  // namespace gaitlift::reconstruct
