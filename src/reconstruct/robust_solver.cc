@@ -10,7 +10,7 @@
 
 #include "cost_functions/leg_model.h"
 #include "cost_functions/leg_observation_cost.h"
-#include "cost_functions/narrow_autodiff.h"
+#include "cost_functions/ankle_costs.h"
 #include "least_squares.h"
 
 namespace gaitlift::reconstruct {

@@ -13,6 +13,7 @@
 #include <array>
 
 #include "../least_squares.h"
+#include "leg_chain.h"
 #include "leg_model.h"
 
 namespace gaitlift::reconstruct::model {
@@ -66,38 +67,32 @@ class LegObservationCost final
       return true;
     }
 
-    // Jet slots: mid, leg, [toe, heel], heading, psi, tilt, then the globals used.
-    using J = ceres::Jet<double, kDims>;
-    std::array<J, kNumMid> jm;
-    std::array<J, 2> jl;
-    std::array<J, 1> jt, jh;
-    std::array<J, 3> ja;
-    std::array<J, kNumGlobals> jg;
-    int k = 0;
-    for (int i = 0; i < kNumMid; ++i) jm[i] = J(mid[i], k++);
-    for (int i = 0; i < 2; ++i) jl[i] = J(leg[i], k++);
-    if constexpr (kFeet) {
-      jt[0] = J(toe[0], k++);
-      jh[0] = J(heel[0], k++);
+    // The chain's slots: mid, leg, [toe, heel], heading, psi, tilt, then the globals used.
+    LegChain<kFeet> chain;
+    chain.Compute(mid, leg, kFeet ? toe[0] : 0.0, kFeet ? heel[0] : 0.0, angles[0], angles[1], angles[2], glob, side);
+    using Row = std::array<double, kDims>;
+    std::array<Row, kResiduals> v;
+    for (int k = 0; k < LegChain<kFeet>::kPoints; ++k) {
+      if (!obs_.seen[k]) {
+        residuals[2 * k] = residuals[2 * k + 1] = 0.0;
+        v[2 * k].fill(0.0);
+        v[2 * k + 1].fill(0.0);
+        continue;
+      }
+      Eigen::Matrix<double, 2, 3> dr_dp;
+      ProjectRobust(*obs_.cam, chain.p[k], obs_.uv[2 * k], obs_.uv[2 * k + 1], obs_.inv_sigma, obs_.cauchy_c2,
+                    residuals + 2 * k, &dr_dp);
+      Eigen::Map<Eigen::Matrix<double, 2, kDims, Eigen::RowMajor>>(v[2 * k].data()) = dr_dp * chain.d[k];
     }
-    const int k_angles = k;
-    for (int i = 0; i < 3; ++i) ja[i] = J(angles[i], k++);
-    const int k_glob = k;
-    for (int i = 0; i < kNumGlobals; ++i) jg[i] = J(glob[i]);
-    for (int g : used_) jg[g] = J(glob[g], k++);
-
-    std::array<J, kResiduals> r;
-    obs_.Points(jm.data(), jl.data(), jt.data(), jh.data(), FrameFromAngles(jm.data(), ja[0], ja[1], ja[2], side),
-                jg.data(), r.data());
+    constexpr int k_angles = LegChain<kFeet>::kAngles, k_glob = LegChain<kFeet>::kGlob;
 
     auto put = [&](int block, int size, auto column) {
       double* jac = jacobians[block];
       if (jac == nullptr) return;
       for (int row = 0; row < kResiduals; ++row) {
-        for (int c = 0; c < size; ++c) jac[row * size + c] = column(r[row].v, c);
+        for (int c = 0; c < size; ++c) jac[row * size + c] = column(v[row], c);
       }
     };
-    for (int row = 0; row < kResiduals; ++row) residuals[row] = r[row].a;
     put(0, kNumMid, [](const auto& v, int c) { return v[c]; });
     put(1, 2, [](const auto& v, int c) { return v[kNumMid + c]; });
     if constexpr (kFeet) {
@@ -127,7 +122,8 @@ class LegObservationCost final
   // Globals the points depend on: the feet add the foot lengths and the
   // side's toe-out.
   static constexpr int kNumUsedGlobals = kFeet ? 6 : 3;
-  static constexpr int kDims = kNumMid + 2 + (kFeet ? 2 : 0) + 3 + kNumUsedGlobals;
+  static constexpr int kDims = LegChain<kFeet>::kDims;
+  static_assert(kDims == kNumMid + 2 + (kFeet ? 2 : 0) + 3 + kNumUsedGlobals);
 
   LegObservations<kFeet> obs_;
   std::array<int, kNumUsedGlobals> used_{};  // Their indices in the globals block, in jet-slot order.

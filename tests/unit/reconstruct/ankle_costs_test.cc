@@ -1,6 +1,6 @@
-// The ankle costs with narrow jets agree with Ceres's autodiff over every
+// The ankle costs with hand-made Jacobians agree with Ceres's autodiff over every
 // parameter (cost_function_compare.h).
-#include "cost_functions/narrow_autodiff.h"
+#include "cost_functions/ankle_costs.h"
 
 #include <gtest/gtest.h>
 
@@ -38,7 +38,7 @@ std::vector<double> Window(std::mt19937& rng) {
 }
 const std::vector<double> kGlobals = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15};
 
-TEST(NarrowAutodiff, AnkleSlipMatchesAutodiff) {
+TEST(AnkleCosts, AnkleSlipMatchesAutodiff) {
   for (int side : {0, 1}) {
     for (unsigned seed : {1u, 2u, 3u}) {
       std::mt19937 rng(seed);
@@ -52,7 +52,7 @@ TEST(NarrowAutodiff, AnkleSlipMatchesAutodiff) {
   }
 }
 
-TEST(NarrowAutodiff, AnkleFloorMatchesAutodiffWhicheverLegIsLower) {
+TEST(AnkleCosts, AnkleFloorMatchesAutodiffWhicheverLegIsLower) {
   int lower_left = 0, lower_right = 0;
   for (unsigned seed = 1; seed <= 12; ++seed) {
     std::mt19937 rng(seed);

@@ -1,0 +1,177 @@
+// The ankle costs (AnkleSlip, FloorCost of leg_model.h) with Jacobians by
+// hand: the leg chain's derivatives (leg_chain.h) mapped to the blocks.
+//
+// An ankle depends on the two heading windows only through three
+// interpolated angles and on three of the eight globals; Ceres's autodiff
+// would carry derivatives for every entry of every block through the chain
+// (34 for the slip, 29 for the floor). They agree with that autodiff to
+// rounding (tests/unit/reconstruct/ankle_costs_test.cc).
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <array>
+#include <cstdint>
+
+#include "../least_squares.h"
+#include "leg_chain.h"
+#include "leg_model.h"
+
+namespace gaitlift::reconstruct::model {
+
+constexpr uint32_t Bit(int i) { return 1u << i; }
+constexpr uint32_t All(int n) { return (1u << n) - 1u; }
+// The window entries one leg's frame depends on.
+constexpr uint32_t LegWindowEntries(int side) {
+  return Bit(kHeading) | Bit(kTiltLeft + side) | Bit(kYawLeft + side);
+}
+// The globals a leg's hip, knee and ankle depend on.
+constexpr uint32_t kLegGlobals = Bit(kHalfWidth) | Bit(kScale) | Bit(kThighRatio);
+
+// One leg's ankle in one frame between windows a and b at weight w, with the
+// chain's derivatives.
+struct AnkleChain {
+  using Chain = LegChain<false>;
+  Chain chain;
+  void Compute(const double* mid, const double* leg, const double* wa, const double* wb, double w, const double* glob,
+               int side) {
+    double heading, psi, tilt;
+    WindowAngles(wa, wb, w, side, &heading, &psi, &tilt);
+    chain.Compute(mid, leg, 0.0, 0.0, heading, psi, tilt, glob, side);
+  }
+  const Eigen::Vector3d& ankle() const { return chain.p[2]; }
+  // d ankle[axis] / d(slot).
+  double D(int axis, int slot) const { return chain.d[2](axis, slot); }
+  // d ankle[axis] / d(entry c of a window at interpolation weight `weight`):
+  // heading moves the pelvis and, through psi, the leg plane.
+  double DWindow(int axis, int c, double weight, int side) const {
+    const int head = Chain::kAngles, psi = head + 1, tilt = head + 2;
+    if (c == kHeading) return weight * (D(axis, head) + D(axis, psi));
+    if (c == kYawLeft + side) return weight * D(axis, psi);
+    if (c == kTiltLeft + side) return weight * D(axis, tilt);
+    return 0.0;
+  }
+  // d ankle[axis] / d(global g).
+  double DGlobal(int axis, int g) const {
+    if (g == kHalfWidth) return D(axis, Chain::kGlob);
+    if (g == kScale) return D(axis, Chain::kGlob + 1);
+    if (g == kThighRatio) return D(axis, Chain::kGlob + 2);
+    return 0.0;
+  }
+};
+
+// The stance ankle stays put (AnkleSlip).
+class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals>,
+                            public DependsOnEntries {
+ public:
+  explicit AnkleSlipCost(const AnkleSlip& slip) : slip_(slip) {}
+
+  uint32_t UsedEntries(int block) const override {
+    constexpr uint32_t kAll[7] = {All(kNumMid), All(kNumMid), All(2), All(2), 0u, 0u, kLegGlobals};
+    return block == 4 || block == 5 ? LegWindowEntries(slip_.side) : kAll[block];
+  }
+
+  bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
+    if (jacobians == nullptr) return slip_(p[0], p[1], p[2], p[3], p[4], p[5], p[6], residuals);
+    const int side = slip_.side;
+    std::array<AnkleChain, 2> a;  // The earlier frame, the later.
+    a[0].Compute(p[0], p[2], p[4], p[5], slip_.w0, p[6], side);
+    a[1].Compute(p[1], p[3], p[4], p[5], slip_.w1, p[6], side);
+    const double inv = slip_.inv_sigma;
+    constexpr int kAxes[2] = {0, 2};  // Horizontal: x, z.
+    for (int row = 0; row < 2; ++row) residuals[row] = (a[1].ankle()[kAxes[row]] - a[0].ankle()[kAxes[row]]) * inv;
+    const double sign[2] = {-inv, inv};
+    for (int f = 0; f < 2; ++f) {
+      if (double* j = jacobians[f]) {  // mid
+        for (int row = 0; row < 2; ++row) {
+          for (int c = 0; c < kNumMid; ++c) j[row * kNumMid + c] = sign[f] * a[f].D(kAxes[row], c);
+        }
+      }
+      if (double* j = jacobians[2 + f]) {  // leg
+        for (int row = 0; row < 2; ++row) {
+          for (int c = 0; c < 2; ++c) j[row * 2 + c] = sign[f] * a[f].D(kAxes[row], AnkleChain::Chain::kAlpha + c);
+        }
+      }
+    }
+    const double w[2] = {slip_.w0, slip_.w1};
+    for (int b = 0; b < 2; ++b) {  // Windows a, b.
+      double* j = jacobians[4 + b];
+      if (j == nullptr) continue;
+      for (int row = 0; row < 2; ++row) {
+        for (int c = 0; c < kNumWindow; ++c) {
+          double sum = 0.0;
+          for (int f = 0; f < 2; ++f) sum += sign[f] * a[f].DWindow(kAxes[row], c, b == 0 ? 1.0 - w[f] : w[f], side);
+          j[row * kNumWindow + c] = sum;
+        }
+      }
+    }
+    if (double* j = jacobians[6]) {
+      for (int row = 0; row < 2; ++row) {
+        for (int g = 0; g < kNumGlobals; ++g) {
+          j[row * kNumGlobals + g] =
+              sign[1] * a[1].DGlobal(kAxes[row], g) + sign[0] * a[0].DGlobal(kAxes[row], g);
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  AnkleSlip slip_;
+};
+
+// The lower ankle stands on the floor (FloorCost). Only the lower leg's
+// chain has derivatives (the other's are zero, as in the autodiff form).
+class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals>,
+                             public DependsOnEntries {
+ public:
+  explicit AnkleFloorCost(const FloorCost& floor) : floor_(floor) {}
+
+  // Either leg may be the lower one.
+  uint32_t UsedEntries(int block) const override {
+    constexpr uint32_t kWin = LegWindowEntries(0) | LegWindowEntries(1) | Bit(kFloor);
+    constexpr uint32_t kUsed[6] = {All(kNumMid), All(2), All(2), kWin, kWin, kLegGlobals | Bit(kAnkleHeight)};
+    return kUsed[block];
+  }
+
+  bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
+    if (jacobians == nullptr) return floor_(p[0], p[1], p[2], p[3], p[4], p[5], residuals);
+    const int low = AnkleHeight(p, 0) < AnkleHeight(p, 1) ? 0 : 1;  // The branch the autodiff form takes.
+    const double w = floor_.w, inv = floor_.inv_sigma;
+    AnkleChain a;
+    a.Compute(p[0], p[1 + low], p[3], p[4], w, p[5], low);
+    const double level = (1.0 - w) * p[3][kFloor] + w * p[4][kFloor];
+    residuals[0] = (a.ankle()[1] - p[5][kAnkleHeight] - level) * inv;
+    if (double* j = jacobians[0]) {
+      for (int c = 0; c < kNumMid; ++c) j[c] = inv * a.D(1, c);
+    }
+    for (int s = 0; s < 2; ++s) {
+      if (double* j = jacobians[1 + s]) {
+        for (int c = 0; c < 2; ++c) j[c] = s == low ? inv * a.D(1, AnkleChain::Chain::kAlpha + c) : 0.0;
+      }
+    }
+    for (int b = 0; b < 2; ++b) {
+      double* j = jacobians[3 + b];
+      if (j == nullptr) continue;
+      const double weight = b == 0 ? 1.0 - w : w;
+      for (int c = 0; c < kNumWindow; ++c) {
+        j[c] = c == kFloor ? -inv * weight : inv * a.DWindow(1, c, weight, low);
+      }
+    }
+    if (double* j = jacobians[5]) {
+      for (int g = 0; g < kNumGlobals; ++g) j[g] = g == kAnkleHeight ? -inv : inv * a.DGlobal(1, g);
+    }
+    return true;
+  }
+
+ private:
+  // The height of leg `side`'s ankle, from this cost's blocks (mid, legs, windows, globals).
+  double AnkleHeight(const double* const* b, int side) const {
+    const Frame<double> fr = LegFrame(b[0], b[3], b[4], floor_.w, side);
+    return Ankle(Knee(Hip(b[0], fr, b[5], side), fr, b[1 + side], b[5]), fr, b[1 + side], b[5])[1];
+  }
+
+  FloorCost floor_;
+};
+
+}  // namespace gaitlift::reconstruct::model
