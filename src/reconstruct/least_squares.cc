@@ -1,14 +1,14 @@
 #include "least_squares.h"
 
 #include <Eigen/Core>
-#include <Eigen/OrderingMethods>
-#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <utility>
+
+#include "sparse_cholesky.h"
 
 namespace gaitlift::reconstruct {
 
@@ -139,10 +139,10 @@ class OwnMinimiser {
   std::vector<int> diag_;    // Offset of each variable's diagonal entry.
   int max_rows_ = 0, max_params_ = 0, max_locals_ = 0;
   std::vector<int> free_;  // Free entries per block.
-  SparseMatrix h_;           // Upper triangle of J'J.
+  SparseMatrix h_;           // Lower triangle of J'J.
   Eigen::VectorXd g_, d2_;   // J'r; the clamped diagonal of J'J (the metric).
   Eigen::VectorXd gn_, cauchy_;  // The dogleg's two steps (in variables).
-  Eigen::SimplicialLLT<SparseMatrix, Eigen::Upper, Eigen::NaturalOrdering<int>> llt_;
+  SupernodalCholesky cholesky_;
   Eigen::VectorXd diag_values_;
   bool analysed_ = false;
   // Scratch.
@@ -300,6 +300,26 @@ void OwnMinimiser::Analyse() {
       }
     }
   }
+  // The factorisation takes the lower triangle: the same entries, by columns of it.
+  {
+    const int* in = h_.innerIndexPtr();
+    const int nnz = static_cast<int>(h_.nonZeros());
+    std::vector<int> lo_outer(num_vars_ + 1, 0), lo_inner(nnz), to_lower(nnz);
+    for (int p = 0; p < nnz; ++p) ++lo_outer[in[p] + 1];
+    for (int c = 0; c < num_vars_; ++c) lo_outer[c + 1] += lo_outer[c];
+    std::vector<int> fill(num_vars_, 0);
+    for (int c = 0; c < num_vars_; ++c) {
+      for (int p = out[c]; p < out[c + 1]; ++p) {
+        const int q = lo_outer[in[p]] + fill[in[p]]++;
+        lo_inner[q] = c;
+        to_lower[p] = q;
+      }
+    }
+    for (int& q : pairs_) q = to_lower[q];
+    for (int c = 0; c < num_vars_; ++c) diag_[c] = lo_outer[c];
+    std::vector<double> zeros(nnz, 0.0);
+    h_ = Eigen::Map<const SparseMatrix>(num_vars_, num_vars_, nnz, lo_outer.data(), lo_inner.data(), zeros.data());
+  }
   jac_.assign(static_cast<size_t>(max_rows_) * max_params_, 0.0);
   local_.assign(static_cast<size_t>(max_rows_) * max_locals_, 0.0);
   g_.setZero(num_vars_);
@@ -418,13 +438,14 @@ bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
     v[diag_[c]] += mu * d2_[c];
   }
   if (!analysed_) {
-    llt_.analyzePattern(h_);
+    cholesky_.Analyse(num_vars_, h_.outerIndexPtr(), h_.innerIndexPtr());
     analysed_ = true;
   }
-  llt_.factorize(h_);
+  const bool ok = cholesky_.Factorise(v);
   for (int c = 0; c < num_vars_; ++c) v[diag_[c]] = diag_values_[c];
-  if (llt_.info() != Eigen::Success) return false;
-  *step = llt_.solve(-g_);
+  if (!ok) return false;
+  *step = -g_;
+  cholesky_.Solve(step);
   return step->allFinite();
 }
 
@@ -487,7 +508,7 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
         }
         // Steepest descent in the metric: -alpha D^-2 g, alpha minimising the model.
         const Eigen::VectorXd v = g_.cwiseQuotient(d2_);
-        const Eigen::VectorXd hv = h_.selfadjointView<Eigen::Upper>() * v;
+        const Eigen::VectorXd hv = h_.selfadjointView<Eigen::Lower>() * v;
         const double alpha = g_.dot(v) / std::max(v.dot(hv), 1e-300);
         cauchy_ = -alpha * v;
         linearised = false;
@@ -509,7 +530,7 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
       why = "parameter tolerance";
       break;
     }
-    const Eigen::VectorXd hs = h_.selfadjointView<Eigen::Upper>() * step;
+    const Eigen::VectorXd hs = h_.selfadjointView<Eigen::Lower>() * step;
     const double predicted = -(g_.dot(step) + 0.5 * step.dot(hs));
     x_new = x + step;
     Scatter(x_new);

@@ -7,8 +7,8 @@
 // a solve on bookkeeping for general problems (block-sparse Jacobians,
 // their J'J by sorted product terms, a fresh CHOLMOD matrix each
 // iteration); here the pattern of J'J is found once, each residual block
-// adds its small dense J'J straight into it, and one symbolic Cholesky
-// analysis serves every iteration. The step is Powell's dogleg (or
+// adds its small dense J'J straight into it, and one symbolic analysis of a
+// supernodal Cholesky (sparse_cholesky.h) serves every iteration. The step is Powell's dogleg (or
 // Levenberg-Marquardt) in the metric of J'J's diagonal, with the
 // stopping tests Ceres uses (relative cost change, step size, gradient),
 // so the two minimisers stop at the same optimum to within those

@@ -1,0 +1,83 @@
+// The supernodal Cholesky against Eigen's dense one on sparse symmetric
+// positive definite matrices shaped like the solver's (a band, scattered
+// links, dense last rows), and its refusal of an indefinite one.
+#include "sparse_cholesky.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/SparseCore>
+#include <random>
+#include <vector>
+
+namespace gaitlift::reconstruct {
+namespace {
+
+// A = B'B + I over a random sparse B: symmetric positive definite.
+Eigen::MatrixXd MakeMatrix(int n, int band, int links, int dense, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> col(0, n - 1);
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = std::max(0, i - band); j <= i; ++j) {
+      if (u(rng) > 0.3) b(i, j) = u(rng);
+    }
+    for (int k = 0; k < links; ++k) b(i, col(rng)) = u(rng);
+    for (int j = n - dense; j < n; ++j) b(i, j) = u(rng);
+  }
+  return b.transpose() * b + Eigen::MatrixXd::Identity(n, n);
+}
+
+struct Lower {  // The compressed lower triangle of a dense matrix.
+  std::vector<int> outer, inner;
+  std::vector<double> values;
+  explicit Lower(const Eigen::MatrixXd& a) {
+    const int n = static_cast<int>(a.rows());
+    outer.push_back(0);
+    for (int j = 0; j < n; ++j) {
+      for (int i = j; i < n; ++i) {
+        if (a(i, j) != 0.0 || i == j) {
+          inner.push_back(i);
+          values.push_back(a(i, j));
+        }
+      }
+      outer.push_back(static_cast<int>(inner.size()));
+    }
+  }
+};
+
+TEST(SupernodalCholesky, SolvesLikeADenseCholesky) {
+  int case_index = 0;
+  for (auto [n, band, links, dense] : {std::array{1, 0, 0, 0}, std::array{40, 3, 0, 0}, std::array{300, 12, 0, 8},
+                                       std::array{300, 25, 1, 0}, std::array{500, 6, 2, 5}, std::array{200, 0, 0, 0}}) {
+    const Eigen::MatrixXd a = MakeMatrix(n, band, links, dense, 11u + case_index++);
+    const Lower l(a);
+    SupernodalCholesky chol;
+    chol.Analyse(n, l.outer.data(), l.inner.data());
+    EXPECT_LE(chol.num_supernodes(), n);
+    for (int round = 0; round < 2; ++round) {  // The analysis serves new values on the same pattern.
+      const Eigen::MatrixXd scaled = a * (round + 1.0);
+      const Lower ls(scaled);
+      ASSERT_TRUE(chol.Factorise(ls.values.data()));
+      const Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+      Eigen::VectorXd x = rhs;
+      chol.Solve(&x);
+      const Eigen::VectorXd expected = scaled.llt().solve(rhs);
+      EXPECT_LT((x - expected).lpNorm<Eigen::Infinity>(), 1e-10 * (1.0 + expected.lpNorm<Eigen::Infinity>()))
+          << "n " << n << " band " << band;
+    }
+  }
+}
+
+TEST(SupernodalCholesky, RefusesAnIndefiniteMatrix) {
+  Eigen::MatrixXd a = MakeMatrix(60, 4, 0, 0, 5);
+  a(30, 30) = -50.0;
+  const Lower l(a);
+  SupernodalCholesky chol;
+  chol.Analyse(60, l.outer.data(), l.inner.data());
+  EXPECT_FALSE(chol.Factorise(l.values.data()));
+}
+
+}  // namespace
+}  // namespace gaitlift::reconstruct
