@@ -348,6 +348,27 @@ void OwnMinimiser::Scatter(const Eigen::VectorXd& x) {
   }
 }
 
+// Adds a residual block's J'J (lower triangle, at its pair offsets) and J'r
+// to the normal equations; J is column-major with kRows rows (0: m rows,
+// not known at compile time, which is slower).
+template <int kRows>
+void AddNormal(const double* J, const double* r, int n, const int* vars, const int* pairs, double* h, double* g,
+               int m = kRows) {
+  const int rows = kRows > 0 ? kRows : m;
+  for (int a = 0; a < n; ++a) {
+    const double* ja = J + a * rows;
+    double ga = 0.0;
+    for (int row = 0; row < rows; ++row) ga += ja[row] * r[row];
+    g[vars[a]] += ga;
+    for (int b = 0; b <= a; ++b) {
+      const double* jb = J + b * rows;
+      double dot = 0.0;
+      for (int row = 0; row < rows; ++row) dot += ja[row] * jb[row];
+      h[*pairs++] += dot;
+    }
+  }
+}
+
 double OwnMinimiser::Evaluate(bool linearise) {
   double cost = 0.0;
   double* h = h_.valuePtr();
@@ -411,17 +432,13 @@ double OwnMinimiser::Evaluate(bool linearise) {
     }
     const int* vars = vars_.data() + l.local_offset;
     const int* pairs = pairs_.data() + l.pair_offset;
-    for (int a = 0; a < n; ++a) {
-      const double* ja = J + a * m;
-      double ga = 0.0;
-      for (int row = 0; row < m; ++row) ga += ja[row] * r[row];
-      g_[vars[a]] += ga;
-      for (int b = 0; b <= a; ++b) {
-        const double* jb = J + b * m;
-        double dot = 0.0;
-        for (int row = 0; row < m; ++row) dot += ja[row] * jb[row];
-        h[*pairs++] += dot;
-      }
+    switch (m) {  // The solver's residual blocks have 1, 2, 5, 6 or 10 rows.
+      case 1: AddNormal<1>(J, r, n, vars, pairs, h, g_.data()); break;
+      case 2: AddNormal<2>(J, r, n, vars, pairs, h, g_.data()); break;
+      case 5: AddNormal<5>(J, r, n, vars, pairs, h, g_.data()); break;
+      case 6: AddNormal<6>(J, r, n, vars, pairs, h, g_.data()); break;
+      case 10: AddNormal<10>(J, r, n, vars, pairs, h, g_.data()); break;
+      default: AddNormal<0>(J, r, n, vars, pairs, h, g_.data(), m); break;
     }
   }
   if (linearise) {

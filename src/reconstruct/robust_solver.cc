@@ -896,10 +896,13 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // damping does better.
   so.step = stage == 0 && alt_ ? LeastSquaresProblem::Step::kLevenbergMarquardt : LeastSquaresProblem::Step::kDogleg;
   so.max_iterations = o_.max_iterations;  // One solve is sequential (threads work across segments), so bytes never depend on them.
-  // Measured on the six walking clips at 1 px (side and 60 deg, with LM): 1e-6 / 1e-7
-  // take ~30 % fewer iterations than 1e-8 / 1e-9 for the same MPJPE (to 0.1 mm); 1e-5 saves
-  // iterations on some clips and adds them on others, 1e-4 costs up to 8 mm (it flips stage-0 choices).
-  so.function_tolerance = 1e-6;
+  // Measured on the six walking clips at 1 px (side and 60 deg, with Ceres's LM): 1e-6 / 1e-7
+  // take ~30 % fewer iterations than 1e-8 / 1e-9 for the same MPJPE (to 0.1 mm); 1e-4 costs up
+  // to 8 mm (it flips stage-0 choices). With the own dogleg, 1e-5 against 1e-6 on the six clips
+  // (1 px, four noise draws, both sides, side and 60 deg; 2 px; drops + mistracks; in image: 120
+  // cases): MPJPE within -0.8 / +0.1 mm, 15 % less time on the speed table's treadmill walk (the
+  // last iterations each took < 1e-5 of the cost).
+  so.function_tolerance = 1e-5;
   so.parameter_tolerance = 1e-7;
   const LeastSquaresProblem::Summary summary = problem.Solve(so);
   using Termination = LeastSquaresProblem::Summary::Termination;
