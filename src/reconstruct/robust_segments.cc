@@ -21,19 +21,17 @@ struct Segment {
   int begin = 0, end = 0;  // [begin, end) frames.
 };
 
+// As few segments of at most `length` frames as cover the sequence, all of
+// one length (the last may be a frame or so shorter), so that threads
+// finish together: 10,000 frames at 30 fps make twelve of 861 frames.
 std::vector<Segment> Segments(int n, int length, int overlap) {
-  std::vector<Segment> segs;
   if (n <= length) return {{0, n}};
-  const int step = length - overlap;
-  for (int b = 0; b < n; b += step) {
-    const int e = std::min(n, b + length);
-    segs.push_back({b, e});
-    if (e == n) break;
-  }
-  // A short tail joins its neighbour.
-  if (segs.size() > 1 && segs.back().end - segs.back().begin < 2 * overlap) {
-    segs.pop_back();
-    segs.back().end = n;
+  const int count = (n - overlap + (length - overlap) - 1) / (length - overlap);
+  const int step = (n - overlap + count - 1) / count;
+  std::vector<Segment> segs;
+  for (int k = 0; k < count; ++k) {
+    const int b = k * step;
+    segs.push_back({b, k + 1 == count ? n : std::min(n, b + step + overlap)});
   }
   return segs;
 }
