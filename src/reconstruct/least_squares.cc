@@ -1,7 +1,6 @@
 #include "least_squares.h"
 
 #include <Eigen/Core>
-#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -104,7 +103,6 @@ LeastSquaresProblem::Summary LeastSquaresProblem::SolveWithCeres(const Options& 
 class OwnMinimiser {
  public:
   using Summary = LeastSquaresProblem::Summary;
-  using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
   OwnMinimiser(LeastSquaresProblem& p, const LeastSquaresProblem::Options& o) : p_(p), o_(o) {}
 
@@ -128,6 +126,7 @@ class OwnMinimiser {
   // Solves (H + mu D^2) step = -g; false when the factorisation fails.
   bool SolveDamped(double mu, Eigen::VectorXd* step);
   Eigen::VectorXd Dogleg(double radius) const;
+  Eigen::VectorXd Multiply(const Eigen::VectorXd& v) const;
 
   LeastSquaresProblem& p_;
   const LeastSquaresProblem::Options& o_;
@@ -139,7 +138,8 @@ class OwnMinimiser {
   std::vector<int> diag_;    // Offset of each variable's diagonal entry.
   int max_rows_ = 0, max_params_ = 0, max_locals_ = 0;
   std::vector<int> free_;  // Free entries per block.
-  SparseMatrix h_;           // Lower triangle of J'J.
+  std::vector<int> h_outer_, h_inner_;  // J'J's lower triangle, compressed columns (diagonal first).
+  std::vector<double> h_;
   Eigen::VectorXd g_, d2_;   // J'r; the clamped diagonal of J'J (the metric).
   Eigen::VectorXd gn_, cauchy_;  // The dogleg's two steps (in variables).
   SupernodalCholesky cholesky_;
@@ -153,10 +153,11 @@ class OwnMinimiser {
 
 void OwnMinimiser::Analyse() {
   std::vector<LeastSquaresProblem::Block>& blocks = p_.blocks_;
-  std::vector<int> order(blocks.size());
-  for (size_t i = 0; i < blocks.size(); ++i) order[i] = static_cast<int>(i);
+  const int nblocks = static_cast<int>(blocks.size());
+  std::vector<int> order(nblocks);
+  for (int i = 0; i < nblocks; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return blocks[a].key < blocks[b].key; });
-  free_.assign(blocks.size(), 0);
+  free_.assign(nblocks, 0);
   for (int i : order) {
     LeastSquaresProblem::Block& b = blocks[i];
     b.first_var = -1;
@@ -165,84 +166,89 @@ void OwnMinimiser::Analyse() {
     free_[i] = b.size - static_cast<int>(b.fixed.size());
     num_vars_ += free_[i];
   }
-  // J'J's upper triangle, block by block: per block B, the earlier blocks
-  // that share a residual with it.
-  std::vector<std::vector<int>> before(blocks.size());
+  auto fv = [&](int bi) { return blocks[bi].first_var; };
+  // J'J's lower triangle, block by block: per block B, the later blocks
+  // that share a residual with it (compressed: later[after[B] ..]).
   layout_.resize(p_.residuals_.size());
+  std::vector<int> after(nblocks + 1, 0), later;
   int rows = 0;
   size_t num_locals = 0, num_pairs = 0;
-  std::vector<int> var_blocks;
-  for (size_t i = 0; i < p_.residuals_.size(); ++i) {
-    const LeastSquaresProblem::Residual& res = p_.residuals_[i];
-    Layout& l = layout_[i];
-    l.rows = res.cost->num_residuals();
-    l.residual_offset = rows;
-    rows += l.rows;
-    int params = 0;
-    size_t locals = 0;
-    var_blocks.clear();
-    for (int bi : res.blocks) {
-      params += blocks[bi].size;
-      if (blocks[bi].first_var < 0) continue;
-      var_blocks.push_back(bi);
-      locals += static_cast<size_t>(free_[bi]);
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<int> fill;
+    if (pass == 1) {
+      for (int bi = 0; bi < nblocks; ++bi) after[bi + 1] += after[bi];
+      later.resize(after[nblocks]);
+      fill.assign(after.begin(), after.end() - 1);
     }
-    num_locals += locals;
-    num_pairs += locals * (locals + 1) / 2;
-    max_rows_ = std::max(max_rows_, l.rows);
-    max_params_ = std::max(max_params_, params);
-    max_locals_ = std::max(max_locals_, static_cast<int>(locals));
-    for (int x : var_blocks) {
-      for (int y : var_blocks) {
-        if (blocks[x].first_var < blocks[y].first_var) before[y].push_back(x);
+    for (size_t i = 0; i < p_.residuals_.size(); ++i) {
+      const std::vector<int>& rb = p_.residuals_[i].blocks;
+      for (int x : rb) {
+        if (fv(x) < 0) continue;
+        for (int y : rb) {
+          if (fv(y) < 0 || fv(x) <= fv(y)) continue;
+          if (pass == 0) ++after[y + 1];
+          else later[fill[y]++] = x;
+        }
       }
+      if (pass == 1) continue;
+      Layout& l = layout_[i];
+      l.rows = p_.residuals_[i].cost->num_residuals();
+      l.residual_offset = rows;
+      rows += l.rows;
+      int params = 0;
+      size_t locals = 0;
+      for (int bi : rb) {
+        params += blocks[bi].size;
+        locals += static_cast<size_t>(free_[bi]);
+      }
+      num_locals += locals;
+      num_pairs += locals * (locals + 1) / 2;
+      max_rows_ = std::max(max_rows_, l.rows);
+      max_params_ = std::max(max_params_, params);
+      max_locals_ = std::max(max_locals_, static_cast<int>(locals));
     }
   }
   r_.assign(rows, 0.0);
-  // Column c of block B holds each earlier block's rows in variable order,
-  // then B's own rows up to c; run[B][k] is where before[B][k]'s rows start,
-  // own[B] where B's do.
-  auto by_var = [&](int x, int y) { return blocks[x].first_var < blocks[y].first_var; };
-  std::vector<std::vector<int>> run(blocks.size());
-  std::vector<int> own(blocks.size(), 0);
-  std::vector<int> outer(num_vars_ + 1, 0);
-  for (size_t bi = 0; bi < blocks.size(); ++bi) {
-    if (blocks[bi].first_var < 0) continue;
-    std::vector<int>& bef = before[bi];
-    std::sort(bef.begin(), bef.end(), by_var);
-    bef.erase(std::unique(bef.begin(), bef.end()), bef.end());
-    run[bi].resize(bef.size());
-    int above = 0;
-    for (size_t k = 0; k < bef.size(); ++k) {
-      run[bi][k] = above;
-      above += free_[bef[k]];
+  // Each block's later blocks in variable order, once; run[k] is where
+  // later[k]'s rows start below the block's own in each of its columns.
+  std::vector<int> begin(nblocks), end(nblocks), run(later.size()), below(nblocks, 0);
+  for (int bi = 0; bi < nblocks; ++bi) {
+    begin[bi] = after[bi];
+    std::sort(later.begin() + after[bi], later.begin() + after[bi + 1],
+              [&](int x, int y) { return fv(x) < fv(y); });
+    end[bi] = static_cast<int>(std::unique(later.begin() + after[bi], later.begin() + after[bi + 1]) - later.begin());
+    for (int k = begin[bi]; k < end[bi]; ++k) {
+      run[k] = below[bi];
+      below[bi] += free_[later[k]];
     }
-    own[bi] = above;
-    for (int c = 0; c < free_[bi]; ++c) outer[blocks[bi].first_var + c + 1] = above + c + 1;
   }
-  for (int c = 0; c < num_vars_; ++c) outer[c + 1] += outer[c];
-  std::vector<int> inner(outer[num_vars_]);
-  for (size_t bi = 0; bi < blocks.size(); ++bi) {
-    const int first = blocks[bi].first_var;
-    if (first < 0) continue;
+  // Column c of block B: B's rows from c on, then the later blocks' rows.
+  h_outer_.assign(num_vars_ + 1, 0);
+  for (int bi = 0; bi < nblocks; ++bi) {
+    for (int c = 0; c < free_[bi]; ++c) h_outer_[fv(bi) + c + 1] = (free_[bi] - c) + below[bi];
+  }
+  for (int c = 0; c < num_vars_; ++c) h_outer_[c + 1] += h_outer_[c];
+  h_inner_.resize(h_outer_[num_vars_]);
+  for (int bi = 0; bi < nblocks; ++bi) {
+    const int first = fv(bi);
     for (int c = 0; c < free_[bi]; ++c) {
-      int o = outer[first + c];
-      for (int x : before[bi]) {
-        for (int r = 0; r < free_[x]; ++r) inner[o++] = blocks[x].first_var + r;
+      int o = h_outer_[first + c];
+      for (int r = first + c; r < first + free_[bi]; ++r) h_inner_[o++] = r;
+      for (int k = begin[bi]; k < end[bi]; ++k) {
+        for (int r = 0; r < free_[later[k]]; ++r) h_inner_[o++] = fv(later[k]) + r;
       }
-      for (int r = first; r <= first + c; ++r) inner[o++] = r;
     }
   }
-  std::vector<double> values(inner.size(), 0.0);
-  h_ = Eigen::Map<const SparseMatrix>(num_vars_, num_vars_, static_cast<int>(inner.size()), outer.data(),
-                                      inner.data(), values.data());
-  const int* out = h_.outerIndexPtr();
+  h_.assign(h_inner_.size(), 0.0);
+  const int* out = h_outer_.data();
   diag_.resize(num_vars_);
-  for (int c = 0; c < num_vars_; ++c) diag_[c] = out[c + 1] - 1;
+  for (int c = 0; c < num_vars_; ++c) diag_[c] = out[c];
   // Each residual's local columns (its free entries, block by block) and
   // the offsets of their pairs in H.
   vars_.reserve(num_locals);
   pairs_.reserve(num_pairs);
+  source_.reserve(num_locals);
+  stride_.reserve(num_locals);
   std::vector<int> local_block, local_index, rb;
   std::vector<int> start;  // Per pair of the residual's blocks (row block, column block): where the row block's run starts.
   for (size_t i = 0; i < p_.residuals_.size(); ++i) {
@@ -265,7 +271,7 @@ void OwnMinimiser::Analyse() {
       const uint32_t used = depends != nullptr ? depends->UsedEntries(static_cast<int>(k)) : ~0u;
       int free_index = 0;
       for (int e = 0; e < b.size; ++e) {
-        if (std::binary_search(b.fixed.begin(), b.fixed.end(), e)) continue;
+        if (!b.fixed.empty() && std::binary_search(b.fixed.begin(), b.fixed.end(), e)) continue;
         if (used >> e & 1u) {
           vars_.push_back(b.first_var + free_index);
           local_block.push_back(which);
@@ -278,15 +284,12 @@ void OwnMinimiser::Analyse() {
     }
     const int nb = static_cast<int>(rb.size());
     start.assign(static_cast<size_t>(nb) * nb, 0);
-    for (int x = 0; x < nb; ++x) {
+    for (int x = 0; x < nb; ++x) {  // Row block x below column block y.
       for (int y = 0; y < nb; ++y) {
-        if (rb[x] == rb[y]) {
-          start[x * nb + y] = own[rb[y]];
-        } else if (blocks[rb[x]].first_var < blocks[rb[y]].first_var) {
-          const std::vector<int>& bef = before[rb[y]];
-          const auto it = std::lower_bound(bef.begin(), bef.end(), rb[x], by_var);
-          start[x * nb + y] = run[rb[y]][static_cast<size_t>(it - bef.begin())];
-        }
+        if (fv(rb[x]) <= fv(rb[y])) continue;
+        const auto it = std::lower_bound(later.begin() + begin[rb[y]], later.begin() + end[rb[y]], rb[x],
+                                         [&](int u, int w) { return fv(u) < fv(w); });
+        start[x * nb + y] = run[static_cast<size_t>(it - later.begin())];
       }
     }
     l.locals = static_cast<int>(vars_.size()) - l.local_offset;
@@ -294,37 +297,41 @@ void OwnMinimiser::Analyse() {
     const int* v = vars_.data() + l.local_offset;
     for (int a = 0; a < l.locals; ++a) {
       for (int c = 0; c <= a; ++c) {
-        int row = a, col = c;  // Row variable <= column variable.
-        if (v[row] > v[col]) std::swap(row, col);
-        pairs_.push_back(out[v[col]] + start[local_block[row] * nb + local_block[col]] + local_index[row]);
+        int row = a, col = c;  // Row variable >= column variable.
+        if (v[row] < v[col]) std::swap(row, col);
+        const int x = local_block[row], y = local_block[col];
+        if (x == y) {
+          pairs_.push_back(out[v[col]] + (v[row] - v[col]));
+        } else {
+          const int own = fv(rb[y]) + free_[rb[y]] - v[col];  // Rows of the column's own block.
+          pairs_.push_back(out[v[col]] + own + start[x * nb + y] + local_index[row]);
+        }
       }
     }
-  }
-  // The factorisation takes the lower triangle: the same entries, by columns of it.
-  {
-    const int* in = h_.innerIndexPtr();
-    const int nnz = static_cast<int>(h_.nonZeros());
-    std::vector<int> lo_outer(num_vars_ + 1, 0), lo_inner(nnz), to_lower(nnz);
-    for (int p = 0; p < nnz; ++p) ++lo_outer[in[p] + 1];
-    for (int c = 0; c < num_vars_; ++c) lo_outer[c + 1] += lo_outer[c];
-    std::vector<int> fill(num_vars_, 0);
-    for (int c = 0; c < num_vars_; ++c) {
-      for (int p = out[c]; p < out[c + 1]; ++p) {
-        const int q = lo_outer[in[p]] + fill[in[p]]++;
-        lo_inner[q] = c;
-        to_lower[p] = q;
-      }
-    }
-    for (int& q : pairs_) q = to_lower[q];
-    for (int c = 0; c < num_vars_; ++c) diag_[c] = lo_outer[c];
-    std::vector<double> zeros(nnz, 0.0);
-    h_ = Eigen::Map<const SparseMatrix>(num_vars_, num_vars_, nnz, lo_outer.data(), lo_inner.data(), zeros.data());
   }
   jac_.assign(static_cast<size_t>(max_rows_) * max_params_, 0.0);
   local_.assign(static_cast<size_t>(max_rows_) * max_locals_, 0.0);
   g_.setZero(num_vars_);
   d2_.setZero(num_vars_);
   diag_values_.resize(num_vars_);
+}
+
+// y = H v from the lower triangle.
+Eigen::VectorXd OwnMinimiser::Multiply(const Eigen::VectorXd& v) const {
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(num_vars_);
+  const int* out = h_outer_.data();
+  const int* in = h_inner_.data();
+  const double* h = h_.data();
+  for (int c = 0; c < num_vars_; ++c) {
+    double yc = h[out[c]] * v[c];
+    const double vc = v[c];
+    for (int p = out[c] + 1; p < out[c + 1]; ++p) {
+      y[in[p]] += h[p] * vc;
+      yc += h[p] * v[in[p]];
+    }
+    y[c] += yc;
+  }
+  return y;
 }
 
 void OwnMinimiser::Gather(Eigen::VectorXd* x) const {
@@ -371,9 +378,9 @@ void AddNormal(const double* J, const double* r, int n, const int* vars, const i
 
 double OwnMinimiser::Evaluate(bool linearise) {
   double cost = 0.0;
-  double* h = h_.valuePtr();
+  double* h = h_.data();
   if (linearise) {
-    std::fill(h, h + h_.nonZeros(), 0.0);
+    std::fill(h_.begin(), h_.end(), 0.0);
     g_.setZero();
   }
   for (size_t i = 0; i < p_.residuals_.size(); ++i) {
@@ -449,13 +456,13 @@ double OwnMinimiser::Evaluate(bool linearise) {
 
 bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
   // Damped in place; the diagonal is restored after.
-  double* v = h_.valuePtr();
+  double* v = h_.data();
   for (int c = 0; c < num_vars_; ++c) {
     diag_values_[c] = v[diag_[c]];
     v[diag_[c]] += mu * d2_[c];
   }
   if (!analysed_) {
-    cholesky_.Analyse(num_vars_, h_.outerIndexPtr(), h_.innerIndexPtr());
+    cholesky_.Analyse(num_vars_, h_outer_.data(), h_inner_.data());
     analysed_ = true;
   }
   const bool ok = cholesky_.Factorise(v);
@@ -525,7 +532,7 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
         }
         // Steepest descent in the metric: -alpha D^-2 g, alpha minimising the model.
         const Eigen::VectorXd v = g_.cwiseQuotient(d2_);
-        const Eigen::VectorXd hv = h_.selfadjointView<Eigen::Lower>() * v;
+        const Eigen::VectorXd hv = Multiply(v);
         const double alpha = g_.dot(v) / std::max(v.dot(hv), 1e-300);
         cauchy_ = -alpha * v;
         linearised = false;
@@ -547,7 +554,7 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
       why = "parameter tolerance";
       break;
     }
-    const Eigen::VectorXd hs = h_.selfadjointView<Eigen::Lower>() * step;
+    const Eigen::VectorXd hs = Multiply(step);
     const double predicted = -(g_.dot(step) + 0.5 * step.dot(hs));
     x_new = x + step;
     Scatter(x_new);
