@@ -10,6 +10,7 @@
 
 #include "cost_functions/leg_model.h"
 #include "cost_functions/leg_observation_cost.h"
+#include "cost_functions/linear_costs.h"
 #include "cost_functions/ankle_costs.h"
 #include "least_squares.h"
 
@@ -642,20 +643,18 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   const double inv_mid = 1.0 / (o_.hip_accel_m_s2 * dt * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
   const double inv_ang = 1.0 / (o_.joint_accel_rad_s2 * dt * dt);
   for (int f = 1; f + 1 < n_; ++f) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<kM>, kM, kM, kM, kM>(
-                                 new model::SecondDifference<kM>{{inv_mid, inv_mid, inv_mid, inv_ang, inv_ang}}),
+    problem.AddResidualBlock(new model::SecondDifferenceCost<kM>(
+                                 model::SecondDifference<kM>{{inv_mid, inv_mid, inv_mid, inv_ang, inv_ang}}),
                              nullptr, s->mid[f - 1].data(), s->mid[f].data(), s->mid[f + 1].data());
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<2>, 2, 2, 2, 2>(
-                                   new model::SecondDifference<2>{{inv_ang, inv_ang}}),
+      problem.AddResidualBlock(new model::SecondDifferenceCost<2>(model::SecondDifference<2>{{inv_ang, inv_ang}}),
                                nullptr, s->leg[side][f - 1].data(), s->leg[side][f].data(),
                                s->leg[side][f + 1].data());
       const bool use[2] = {feet && in_.toe, feet && in_.heel};
       for (int q = 0; q < 2; ++q) {
         if (!use[q]) continue;
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SecondDifference<1>, 1, 1, 1, 1>(
-                                     new model::SecondDifference<1>{{inv_ang}}),
+        problem.AddResidualBlock(new model::SecondDifferenceCost<1>(model::SecondDifference<1>{{inv_ang}}),
                                  nullptr, &s->foot[side][q][f - 1], &s->foot[side][q][f], &s->foot[side][q][f + 1]);
       }
     }
@@ -742,13 +741,11 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
         if (!weak[f]) continue;
         for (int g : {f - T, f + T}) {
           if (g < 0 || g >= n_ || !well_seen_[side][g]) continue;
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::Equal<2>, 2, 2, 2>(
-                                       new model::Equal<2>{inv}),
+          problem.AddResidualBlock(new model::EqualCost<2>(model::Equal<2>{inv}),
                                    nullptr, s->leg[side][f].data(), s->leg[side][g].data());
           for (int q = 0; q < 2; ++q) {
             if (!(q == 0 ? in_.toe : in_.heel)) continue;
-            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::Equal<1>, 1, 1, 1>(
-                                         new model::Equal<1>{inv}),
+            problem.AddResidualBlock(new model::EqualCost<1>(model::Equal<1>{inv}),
                                      nullptr, &s->foot[side][q][f], &s->foot[side][q][g]);
           }
         }
@@ -814,11 +811,9 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     }
   }
   for (int f = 0; f < n_; ++f) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ZeroPrior, 1, kM>(
-                                 new model::ZeroPrior{model::kPelvisYaw, inv_pelvis}),
+    problem.AddResidualBlock(new model::ZeroPriorCost(model::ZeroPrior{model::kPelvisYaw, inv_pelvis}),
                              nullptr, s->mid[f].data());
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ZeroPrior, 1, kM>(
-                                 new model::ZeroPrior{model::kPelvisRoll, inv_roll}),
+    problem.AddResidualBlock(new model::ZeroPriorCost(model::ZeroPrior{model::kPelvisRoll, inv_roll}),
                              nullptr, s->mid[f].data());
   }
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ToeOutPrior, 2, kG>(

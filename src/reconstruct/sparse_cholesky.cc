@@ -186,26 +186,30 @@ bool SupernodalCholesky::Factorise(const double* values) {
 }
 
 void SupernodalCholesky::Solve(Eigen::VectorXd* x) const {
-  using Panel = Eigen::Map<const Eigen::MatrixXd>;
-  Eigen::VectorXd& b = *x;
+  double* b = x->data();
   const int ns = num_supernodes();
-  for (int s = 0; s < ns; ++s) {  // L y = b.
+  for (int s = 0; s < ns; ++s) {  // L y = b, column by column.
     const int f = first_[s], w = first_[s + 1] - f;
     const int* rs = rows_.data() + row_start_[s];
     const int m = row_start_[s + 1] - row_start_[s];
-    const Panel ps(panel_.data() + panel_start_[s], m, w);
-    auto bs = b.segment(f, w);
-    ps.topRows(w).triangularView<Eigen::Lower>().solveInPlace(bs);
-    for (int i = w; i < m; ++i) b[rs[i]] -= ps.row(i).dot(bs);
+    const double* p = panel_.data() + panel_start_[s];
+    for (int c = 0; c < w; ++c) {
+      const double* col = p + static_cast<long long>(c) * m;
+      const double y = b[f + c] /= col[c];
+      for (int i = c + 1; i < m; ++i) b[rs[i]] -= col[i] * y;
+    }
   }
   for (int s = ns - 1; s >= 0; --s) {  // L' x = y.
     const int f = first_[s], w = first_[s + 1] - f;
     const int* rs = rows_.data() + row_start_[s];
     const int m = row_start_[s + 1] - row_start_[s];
-    const Panel ps(panel_.data() + panel_start_[s], m, w);
-    auto bs = b.segment(f, w);
-    for (int i = w; i < m; ++i) bs -= ps.row(i).transpose() * b[rs[i]];
-    ps.topRows(w).triangularView<Eigen::Lower>().transpose().solveInPlace(bs);
+    const double* p = panel_.data() + panel_start_[s];
+    for (int c = w - 1; c >= 0; --c) {
+      const double* col = p + static_cast<long long>(c) * m;
+      double sum = b[f + c];
+      for (int i = c + 1; i < m; ++i) sum -= col[i] * b[rs[i]];
+      b[f + c] = sum / col[c];
+    }
   }
 }
 

@@ -1,6 +1,7 @@
-// The ankle costs with hand-made Jacobians agree with Ceres's autodiff over every
-// parameter (cost_function_compare.h).
+// The ankle costs and the linear priors with hand-made Jacobians agree with
+// Ceres's autodiff over every parameter (cost_function_compare.h).
 #include "cost_functions/ankle_costs.h"
+#include "cost_functions/linear_costs.h"
 
 #include <gtest/gtest.h>
 
@@ -75,6 +76,40 @@ TEST(AnkleCosts, AnkleFloorMatchesAutodiffWhicheverLegIsLower) {
   }
   EXPECT_GT(lower_left, 0);
   EXPECT_GT(lower_right, 0);
+}
+
+TEST(LinearCosts, SecondDifferenceAndEqualMatchAutodiff) {
+  std::mt19937 rng(4);
+  const SecondDifference<kNumMid> d{{3.0, 3.0, 3.0, 0.5, 0.25}};
+  Params x{{Mid(rng), Mid(rng), Mid(rng)}};
+  ceres::AutoDiffCostFunction<SecondDifference<kNumMid>, kNumMid, kNumMid, kNumMid, kNumMid> ref_d(
+      new SecondDifference<kNumMid>(d));
+  ExpectSameAsReference(ref_d, SecondDifferenceCost<kNumMid>(d), x.pointers());
+  const Equal<2> e{7.0};
+  Params y{{Leg(rng), Leg(rng)}};
+  ceres::AutoDiffCostFunction<Equal<2>, 2, 2, 2> ref_e(new Equal<2>(e));
+  ExpectSameAsReference(ref_e, EqualCost<2>(e), y.pointers());
+}
+
+TEST(LinearCosts, ZeroPriorDependsOnItsEntryOnly) {
+  std::mt19937 rng(5);
+  const std::vector<double> mid = Mid(rng);
+  for (int index : {kPelvisYaw, kPelvisRoll}) {
+    const ZeroPrior z{index, 4.0};
+    ceres::AutoDiffCostFunction<ZeroPrior, 1, kNumMid> ref(new ZeroPrior(z));
+    const ZeroPriorCost cost(z);
+    double ra = 0, rb = 0, ja[kNumMid], jb[kNumMid];
+    double* pa[] = {ja};
+    double* pb[] = {jb};
+    const double* p[] = {mid.data()};
+    ASSERT_TRUE(ref.Evaluate(p, &ra, pa));
+    ASSERT_TRUE(cost.Evaluate(p, &rb, pb));
+    EXPECT_DOUBLE_EQ(ra, rb);
+    for (int c = 0; c < kNumMid; ++c) {
+      EXPECT_DOUBLE_EQ(ja[c], jb[c]);
+      EXPECT_EQ(cost.UsedEntries(0) >> c & 1u, c == index ? 1u : 0u);
+    }
+  }
 }
 
 }  // namespace
