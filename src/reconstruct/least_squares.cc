@@ -125,7 +125,8 @@ class OwnMinimiser {
   void Scatter(const Eigen::VectorXd& x);
   // Solves (H + mu D^2) step = -g; false when the factorisation fails.
   bool SolveDamped(double mu, Eigen::VectorXd* step);
-  Eigen::VectorXd Dogleg(double radius) const;
+  // The step, = a gn_ + b cauchy_.
+  Eigen::VectorXd Dogleg(double radius, double* a, double* b) const;
   Eigen::VectorXd Multiply(const Eigen::VectorXd& v) const;
 
   LeastSquaresProblem& p_;
@@ -477,16 +478,22 @@ bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
 // when it lies inside the trust region, else the steepest-descent (Cauchy)
 // step cut to the region, else the point where the path between them
 // leaves it.
-Eigen::VectorXd OwnMinimiser::Dogleg(double radius) const {
+Eigen::VectorXd OwnMinimiser::Dogleg(double radius, double* a, double* b) const {
   const Eigen::VectorXd d = d2_.cwiseSqrt();
   const double gn_norm = (d.cwiseProduct(gn_)).norm();
+  *a = 1.0;
+  *b = 0.0;
   if (gn_norm <= radius) return gn_;
   const double c_norm = (d.cwiseProduct(cauchy_)).norm();
-  if (c_norm >= radius) return cauchy_ * (radius / c_norm);
+  *a = 0.0;
+  *b = radius / c_norm;
+  if (c_norm >= radius) return cauchy_ * *b;
   // |D (c + t (gn - c))| = radius, t in [0, 1].
-  const Eigen::VectorXd a = d.cwiseProduct(cauchy_), b = d.cwiseProduct(gn_ - cauchy_);
-  const double bb = b.squaredNorm(), ab = a.dot(b), aa = a.squaredNorm();
-  const double t = (-ab + std::sqrt(std::max(0.0, ab * ab - bb * (aa - radius * radius)))) / bb;
+  const Eigen::VectorXd u = d.cwiseProduct(cauchy_), w = d.cwiseProduct(gn_ - cauchy_);
+  const double ww = w.squaredNorm(), uw = u.dot(w), uu = u.squaredNorm();
+  const double t = (-uw + std::sqrt(std::max(0.0, uw * uw - ww * (uu - radius * radius)))) / ww;
+  *a = t;
+  *b = 1.0 - t;
   return cauchy_ + t * (gn_ - cauchy_);
 }
 
@@ -510,6 +517,8 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
   Eigen::VectorXd x, x_new, step;
   Gather(&x);
   bool linearised = true;  // The dogleg's two steps are for the current point.
+  double g_gn = 0, g_c = 0, h_gg = 0, h_gc = 0, h_cc = 0;  // g'gn, g'c, gn'H gn, gn'H c, c'H c.
+  double predicted = 0;  // The model's decrease for the step.
   const char* why = "iteration limit";
   sum.termination = Summary::Termination::kNoConvergence;
   int failures = 0;
@@ -532,13 +541,27 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
         }
         // Steepest descent in the metric: -alpha D^-2 g, alpha minimising the model.
         const Eigen::VectorXd v = g_.cwiseQuotient(d2_);
-        const Eigen::VectorXd hv = Multiply(v);
-        const double alpha = g_.dot(v) / std::max(v.dot(hv), 1e-300);
+        const double vhv = v.dot(Multiply(v));
+        const double alpha = g_.dot(v) / std::max(vhv, 1e-300);
         cauchy_ = -alpha * v;
+        // The model's curvature along the two steps, from (H + mu D^2) gn = -g:
+        // no further products with H.
+        const Eigen::VectorXd d2gn = d2_.cwiseProduct(gn_);
+        g_gn = g_.dot(gn_);
+        g_c = g_.dot(cauchy_);
+        h_gg = -g_gn - mu * gn_.dot(d2gn);
+        h_gc = -g_c - mu * d2gn.dot(cauchy_);
+        h_cc = alpha * alpha * vhv;
         linearised = false;
       }
-      step = Dogleg(radius);
-    } else if (!SolveDamped(1.0 / radius, &step)) {
+      double a = 0, b = 0;
+      step = Dogleg(radius, &a, &b);
+      predicted = -(a * g_gn + b * g_c + 0.5 * (a * a * h_gg + 2.0 * a * b * h_gc + b * b * h_cc));
+    } else if (SolveDamped(1.0 / radius, &step)) {
+      // s'Hs = -g's - mu s'D^2 s, from (H + mu D^2) s = -g.
+      const double gs = g_.dot(step);
+      predicted = -(0.5 * gs - 0.5 / radius * step.dot(d2_.cwiseProduct(step)));
+    } else {
       radius /= decrease;
       decrease *= 2.0;
       if (++failures > 20) {
@@ -554,8 +577,6 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
       why = "parameter tolerance";
       break;
     }
-    const Eigen::VectorXd hs = Multiply(step);
-    const double predicted = -(g_.dot(step) + 0.5 * step.dot(hs));
     x_new = x + step;
     Scatter(x_new);
     const double new_cost = Evaluate(false);
