@@ -79,7 +79,7 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--max-iterations", a->options.max_iterations, "Solver iterations at most")->capture_default_str();
   sub->add_option("--minimiser,--minimizer", a->minimiser,
                   "The robust solver's minimiser: own (sparse banded Cholesky, fast) or ceres (Ceres Solver's, the "
-                  "reference: the same optimum, ~1.5x slower)")
+                  "reference: the same optimum, ~3x slower)")
       ->check(CLI::IsMember({"own", "ceres"}))
       ->capture_default_str();
   sub->add_option("--threads", a->threads,

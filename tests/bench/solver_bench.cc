@@ -66,6 +66,21 @@ void BM_Robust(benchmark::State& state) {
 }
 BENCHMARK(BM_Robust)->Args({300, 1})->Args({1000, 1})->Args({1000, 2})->Unit(benchmark::kMillisecond);
 
+// The same solve with Ceres's minimiser (--minimiser ceres), the reference.
+void BM_RobustCeresMinimiser(benchmark::State& state) {
+  const Input& in = Walk(static_cast<size_t>(state.range(0)));
+  reconstruct::LegReconstructorOptions o;
+  o.thigh_m = 0.44;
+  o.shank_m = 0.42;
+  o.ceres_minimiser = true;
+  for (auto _ : state) {
+    reconstruct::ReconstructionReport r;
+    benchmark::DoNotOptimize(reconstruct::ReconstructLegs(in.tracks, in.camera, o, &r));
+  }
+  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_RobustCeresMinimiser)->Arg(300)->Unit(benchmark::kMillisecond);
+
 void BM_Ga(benchmark::State& state) {
   const Input& in = Walk(static_cast<size_t>(state.range(0)));
   reconstruct::LegReconstructorOptions o;

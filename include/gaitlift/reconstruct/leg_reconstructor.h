@@ -2,7 +2,9 @@
 //
 // Two solvers share these options and the report:
 // - kRobust (default): a maximum-likelihood fit of a two-leg stick model to
-//   every pixel observation at once (Ceres, robust Cauchy loss). Both legs
+//   every pixel observation at once (robust Cauchy loss; stated with Ceres's
+//   cost functions, minimised by gaitlift's own sparse trust-region solver,
+//   or Ceres's with ceres_minimiser). Both legs
 //   swing in near-vertical planes that share the pelvis heading and are
 //   joined by a rigid pelvis; the heading is a smooth piecewise-linear
 //   function of time over overlapping windows, so windows agree where they
