@@ -136,10 +136,9 @@ class OwnMinimiser {
   std::vector<int> vars_;    // Per residual, per local column: the variable,
   std::vector<int> source_, stride_;  // where its column starts in the cost's Jacobians and their row stride.
   std::vector<int> pairs_;   // Per residual, per local pair (i >= j): offset into h_'s values.
-  std::vector<int> diag_;    // Offset of each variable's diagonal entry.
   int max_rows_ = 0, max_params_ = 0, max_locals_ = 0;
   std::vector<int> free_;  // Free entries per block.
-  std::vector<int> h_outer_, h_inner_;  // J'J's lower triangle, compressed columns (diagonal first).
+  std::vector<int> h_outer_, h_inner_;  // J'J's lower triangle, compressed columns (diagonal first: h_[h_outer_[c]]).
   std::vector<double> h_;
   Eigen::VectorXd g_, d2_;   // J'r; the clamped diagonal of J'J (the metric).
   Eigen::VectorXd gn_, cauchy_;  // The dogleg's two steps (in variables).
@@ -197,7 +196,7 @@ void OwnMinimiser::Analyse() {
       l.residual_offset = rows;
       rows += l.rows;
       int params = 0;
-      size_t locals = 0;
+      size_t locals = 0;  // At most: the cost may use fewer entries (DependsOnEntries).
       for (int bi : rb) {
         params += blocks[bi].size;
         locals += static_cast<size_t>(free_[bi]);
@@ -242,8 +241,6 @@ void OwnMinimiser::Analyse() {
   }
   h_.assign(h_inner_.size(), 0.0);
   const int* out = h_outer_.data();
-  diag_.resize(num_vars_);
-  for (int c = 0; c < num_vars_; ++c) diag_[c] = out[c];
   // Each residual's local columns (its free entries, block by block) and
   // the offsets of their pairs in H.
   vars_.reserve(num_locals);
@@ -450,7 +447,7 @@ double OwnMinimiser::Evaluate(bool linearise) {
     }
   }
   if (linearise) {
-    for (int v = 0; v < num_vars_; ++v) d2_[v] = std::clamp(h[diag_[v]], 1e-6, 1e32);
+    for (int v = 0; v < num_vars_; ++v) d2_[v] = std::clamp(h[h_outer_[v]], 1e-6, 1e32);
   }
   return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
 }
@@ -459,15 +456,15 @@ bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
   // Damped in place; the diagonal is restored after.
   double* v = h_.data();
   for (int c = 0; c < num_vars_; ++c) {
-    diag_values_[c] = v[diag_[c]];
-    v[diag_[c]] += mu * d2_[c];
+    diag_values_[c] = v[h_outer_[c]];
+    v[h_outer_[c]] += mu * d2_[c];
   }
   if (!analysed_) {
     cholesky_.Analyse(num_vars_, h_outer_.data(), h_inner_.data());
     analysed_ = true;
   }
   const bool ok = cholesky_.Factorise(v);
-  for (int c = 0; c < num_vars_; ++c) v[diag_[c]] = diag_values_[c];
+  for (int c = 0; c < num_vars_; ++c) v[h_outer_[c]] = diag_values_[c];
   if (!ok) return false;
   *step = -g_;
   cholesky_.Solve(step);

@@ -8,10 +8,10 @@
 #include <memory>
 #include <optional>
 
+#include "cost_functions/ankle_costs.h"
 #include "cost_functions/leg_model.h"
 #include "cost_functions/leg_observation_cost.h"
 #include "cost_functions/linear_costs.h"
-#include "cost_functions/ankle_costs.h"
 #include "least_squares.h"
 
 namespace gaitlift::reconstruct {

@@ -19,15 +19,6 @@
 
 namespace gaitlift::reconstruct::model {
 
-constexpr uint32_t Bit(int i) { return 1u << i; }
-constexpr uint32_t All(int n) { return (1u << n) - 1u; }
-// The window entries one leg's frame depends on.
-constexpr uint32_t LegWindowEntries(int side) {
-  return Bit(kHeading) | Bit(kTiltLeft + side) | Bit(kYawLeft + side);
-}
-// The globals a leg's hip, knee and ankle depend on.
-constexpr uint32_t kLegGlobals = Bit(kHalfWidth) | Bit(kScale) | Bit(kThighRatio);
-
 // One leg's ankle in one frame between windows a and b at weight w, with the
 // chain's derivatives.
 struct AnkleChain {
@@ -42,14 +33,10 @@ struct AnkleChain {
   const Eigen::Vector3d& ankle() const { return chain.p[2]; }
   // d ankle[axis] / d(slot).
   double D(int axis, int slot) const { return chain.d[2](axis, slot); }
-  // d ankle[axis] / d(entry c of a window at interpolation weight `weight`):
-  // heading moves the pelvis and, through psi, the leg plane.
+  // d ankle[axis] / d(entry c of a window at interpolation weight `weight`).
   double DWindow(int axis, int c, double weight, int side) const {
-    const int head = Chain::kAngles, psi = head + 1, tilt = head + 2;
-    if (c == kHeading) return weight * (D(axis, head) + D(axis, psi));
-    if (c == kYawLeft + side) return weight * D(axis, psi);
-    if (c == kTiltLeft + side) return weight * D(axis, tilt);
-    return 0.0;
+    const int head = Chain::kAngles;
+    return WindowDerivative(c, weight, side, D(axis, head), D(axis, head + 1), D(axis, head + 2));
   }
   // d ankle[axis] / d(global g).
   double DGlobal(int axis, int g) const {

@@ -13,10 +13,31 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 #include "leg_model.h"
 
 namespace gaitlift::reconstruct::model {
+
+constexpr uint32_t Bit(int i) { return 1u << i; }
+constexpr uint32_t All(int n) { return (1u << n) - 1u; }
+// The window entries one leg's frame depends on.
+constexpr uint32_t LegWindowEntries(int side) {
+  return Bit(kHeading) | Bit(kTiltLeft + side) | Bit(kYawLeft + side);
+}
+// The globals a leg's hip, knee and ankle depend on.
+constexpr uint32_t kLegGlobals = Bit(kHalfWidth) | Bit(kScale) | Bit(kThighRatio);
+
+// A derivative with respect to entry c of a heading window at interpolation
+// weight `weight` (WindowAngles), from those with respect to the frame's
+// angles: heading = (1-w) a_h + w b_h, psi = heading + (1-w) a_yaw + w b_yaw,
+// tilt likewise.
+inline double WindowDerivative(int c, double weight, int side, double d_heading, double d_psi, double d_tilt) {
+  if (c == kHeading) return weight * (d_heading + d_psi);
+  if (c == kYawLeft + side) return weight * d_psi;
+  if (c == kTiltLeft + side) return weight * d_tilt;
+  return 0.0;
+}
 
 template <bool kFeet>
 struct LegChain {

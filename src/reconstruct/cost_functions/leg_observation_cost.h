@@ -4,8 +4,9 @@
 // interpolated angles (pelvis heading, the leg plane's heading, its tilt),
 // and on six of the eight globals. Ceres's AutoDiffCostFunction would carry
 // derivatives for all 29 parameters (27 without feet) through the chain;
-// here the chain runs on jets of those 18 (13) and the window columns are
-// filled by the chain rule through the interpolation weights.
+// here the chain's derivatives by hand (leg_chain.h) cover those 18 (13),
+// and the window columns follow by the chain rule through the
+// interpolation weights.
 #pragma once
 
 #include <ceres/ceres.h>
@@ -38,12 +39,10 @@ class LegObservationCost final
 
   uint32_t UsedEntries(int block) const override {
     constexpr int kWa = kFeet ? 4 : 2;
-    if (block == kWa || block == kWa + 1) {
-      return 1u << kHeading | 1u << (kYawLeft + obs_.side) | 1u << (kTiltLeft + obs_.side);
-    }
+    if (block == kWa || block == kWa + 1) return LegWindowEntries(obs_.side);
     if (block == kWa + 2) {
       uint32_t used = 0;
-      for (int g : used_) used |= 1u << g;
+      for (int g : used_) used |= Bit(g);
       return used;
     }
     return ~0u;
@@ -99,14 +98,10 @@ class LegObservationCost final
       put(2, 1, [](const auto& v, int) { return v[kNumMid + 2]; });
       put(3, 1, [](const auto& v, int) { return v[kNumMid + 3]; });
     }
-    // heading = (1-w) a_h + w b_h; psi = heading + (1-w) a_yaw + w b_yaw; tilt likewise.
     for (int b = 0; b < 2; ++b) {
       const double weight = b == 0 ? 1.0 - w : w;
       put(kWa + b, kNumWindow, [&](const auto& v, int c) {
-        if (c == kHeading) return weight * (v[k_angles] + v[k_angles + 1]);
-        if (c == kYawLeft + side) return weight * v[k_angles + 1];
-        if (c == kTiltLeft + side) return weight * v[k_angles + 2];
-        return 0.0;
+        return WindowDerivative(c, weight, side, v[k_angles], v[k_angles + 1], v[k_angles + 2]);
       });
     }
     put(kWa + 2, kNumGlobals, [&](const auto& v, int c) {
@@ -126,7 +121,7 @@ class LegObservationCost final
   static_assert(kDims == kNumMid + 2 + (kFeet ? 2 : 0) + 3 + kNumUsedGlobals);
 
   LegObservations<kFeet> obs_;
-  std::array<int, kNumUsedGlobals> used_{};  // Their indices in the globals block, in jet-slot order.
+  std::array<int, kNumUsedGlobals> used_{};  // Their indices in the globals block, in chain-slot order.
 };
 
 }  // namespace gaitlift::reconstruct::model
