@@ -65,16 +65,24 @@ StatusOr<std::string> FormatBvh(const anim::Skeleton& sk, const anim::AnimationC
   visit(0);
   out += "MOTION\nFrames: " + std::to_string(clip.num_frames()) + "\nFrame Time: " + FormatFixed(clip.frame_time_s, 10) + "\n";
   std::vector<Eigen::Vector3d> previous(sk.joints.size(), Eigen::Vector3d::Zero());
+  out.reserve(out.size() + clip.num_frames() * (3 + 3 * dfs.size()) * static_cast<size_t>(dec + 5));
   for (size_t f = 0; f < clip.num_frames(); ++f) {
     // The root's OFFSET is written as 0: its rest offset goes into the position channels.
-    std::string row = vec(clip.root_translation_m[f] + sk.joints[0].rest_offset_m);
+    const Eigen::Vector3d root = (clip.root_translation_m[f] + sk.joints[0].rest_offset_m) * u;
+    for (int k = 0; k < 3; ++k) {
+      if (k > 0) out += ' ';
+      AppendFixed(&out, root[k], dec);
+    }
     for (int j : dfs) {
       const Eigen::Vector3d e =
           anim::EulerDegFromMatrix(order, clip.local_rotation[f][j].toRotationMatrix(), previous[j]);
       previous[j] = e;
-      for (int k = 0; k < 3; ++k) row += " " + FormatFixed(e[k], dec);
+      for (int k = 0; k < 3; ++k) {
+        out += ' ';
+        AppendFixed(&out, e[k], dec);
+      }
     }
-    out += row + "\n";
+    out += '\n';
   }
   return out;
 }

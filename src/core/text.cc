@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <sys/stat.h>
@@ -47,14 +48,19 @@ std::vector<std::string_view> SplitLines(std::string_view text) {
 
 std::vector<std::string_view> SplitFields(std::string_view line, char delim) {
   std::vector<std::string_view> out;
+  SplitFields(line, delim, &out);
+  return out;
+}
+
+void SplitFields(std::string_view line, char delim, std::vector<std::string_view>* out) {
+  out->clear();
   size_t start = 0;
   for (size_t i = 0; i <= line.size(); ++i) {
     if (i == line.size() || line[i] == delim) {
-      out.push_back(line.substr(start, i - start));
+      out->push_back(line.substr(start, i - start));
       start = i + 1;
     }
   }
-  return out;
 }
 
 std::vector<std::string_view> SplitWhitespace(std::string_view line) {
@@ -104,14 +110,57 @@ std::string FormatDouble(double v) {
   return std::string(buf.data(), ptr);
 }
 
-std::string FormatFixed(double v, int decimals) {
-  if (std::isnan(v)) return "nan";
+void AppendFixed(std::string* out, double v, int decimals) {
+  if (std::isnan(v)) {
+    *out += "nan";
+    return;
+  }
+  // Fast path: v * 10^decimals rounded to an integer, then its digits. The
+  // product's rounding error is at most half an ulp, so the integer is the
+  // correctly rounded one unless the product lies within a few ulps of a
+  // half; those cases (and large or odd inputs) go to std::to_chars, which
+  // rounds the exact binary value.
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+  if (decimals >= 0 && decimals <= 9) {
+    const double x = std::abs(v) * kPow10[decimals];
+    if (x < 1e15) {
+      const double whole = std::floor(x), frac = x - whole;  // Both exact below 2^52.
+      const double ulp = std::nextafter(x, 2e15) - x;
+      if (std::abs(frac - 0.5) > 4.0 * ulp) {
+        const auto n = static_cast<std::uint64_t>(whole) + (frac > 0.5 ? 1u : 0u);
+        char buf[32];
+        char* end = buf + sizeof buf;
+        char* p = end;
+        std::uint64_t q = n;
+        for (int d = 0; d < decimals; ++d) {
+          *--p = static_cast<char>('0' + q % 10);
+          q /= 10;
+        }
+        if (decimals > 0) *--p = '.';
+        do {
+          *--p = static_cast<char>('0' + q % 10);
+          q /= 10;
+        } while (q != 0);
+        if (std::signbit(v) && n != 0) *--p = '-';
+        out->append(p, end);
+        return;
+      }
+    }
+  }
   std::array<char, 128> buf{};
-  const auto [ptr, ec] =
-      std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed, decimals);
-  if (ec != std::errc()) return FormatDouble(v);
-  std::string out(buf.data(), ptr);
-  if (out.find_first_not_of("-0.") == std::string::npos && out[0] == '-') out.erase(0, 1);  // no "-0.000"
+  const auto [ptr, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed, decimals);
+  if (ec != std::errc()) {
+    *out += FormatDouble(v);
+    return;
+  }
+  const std::string_view s(buf.data(), static_cast<size_t>(ptr - buf.data()));
+  const bool negative_zero = s[0] == '-' && s.find_first_not_of("-0.") == std::string_view::npos;
+  out->append(negative_zero ? s.substr(1) : s);
+}
+
+std::string FormatFixed(double v, int decimals) {
+  std::string out;
+  AppendFixed(&out, v, decimals);
   return out;
 }
 

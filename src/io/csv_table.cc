@@ -3,16 +3,18 @@
 #include <cmath>
 #include <memory>
 #include <set>
+#include <utility>
 
 #include "gaitlift/core/text.h"
 #include "gaitlift/io/tracks_csv.h"
 
 namespace gaitlift::io {
 
-StatusOr<CsvTable> CsvTable::Parse(const std::string& text, const std::string& name) {
+StatusOr<CsvTable> CsvTable::Parse(std::string text, const std::string& name) {
   CsvTable t;
   t.name_ = name;
-  auto owned = std::make_shared<std::string>(HasUtf8Bom(text) ? text.substr(3) : text);
+  if (HasUtf8Bom(text)) text.erase(0, 3);
+  auto owned = std::make_shared<std::string>(std::move(text));
   t.text_ = owned;
   std::vector<std::string_view> lines = SplitLines(*owned);
   size_t first = 0;
@@ -58,7 +60,7 @@ Status CsvTable::Error(size_t r, int c, const std::string& what) const {
 }
 
 Status CsvTable::Cells(size_t r, std::vector<std::string_view>* cells) const {
-  *cells = SplitFields(rows_[r], ',');
+  SplitFields(rows_[r], ',', cells);
   if (cells->size() != header_.size()) {
     return Error(r, -1,
                  "has " + std::to_string(cells->size()) + " cells, expected " + std::to_string(header_.size()) +

@@ -17,8 +17,9 @@ namespace gaitlift::io {
 class CsvTable {
  public:
   // Parses the header; splits rows lazily. Fails on a BOM-only file, an empty
-  // file, duplicate column names or a missing header.
-  static StatusOr<CsvTable> Parse(const std::string& text, const std::string& name);
+  // file, duplicate column names or a missing header. The table keeps the
+  // text (moved in, not copied, when the caller passes it on).
+  static StatusOr<CsvTable> Parse(std::string text, const std::string& name);
 
   const std::vector<std::string>& header() const { return header_; }
   size_t num_rows() const { return rows_.size(); }

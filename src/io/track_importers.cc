@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <numeric>
 #include <set>
@@ -443,9 +444,12 @@ TrackFormat Detect(const std::string& path) {
   const std::string l = ToLower(path);
   if (EndsWith(l, ".json")) return TrackFormat::kOpenPose;
   if (EndsWith(l, ".pbtxt")) return TrackFormat::kMediaPipe;
-  auto head = ReadFileToString(path, kMaxInputFileBytes);
-  if (head.ok()) {
-    std::string_view h = *head;
+  std::ifstream in(path, std::ios::binary);
+  char buf[64] = {};
+  in.read(buf, sizeof buf);
+  const std::string head(buf, static_cast<size_t>(in.gcount()));
+  {
+    std::string_view h = head;
     if (HasUtf8Bom(h)) h.remove_prefix(3);
     if (ToLower(Trim(h.substr(0, 8))).rfind("scorer", 0) == 0) return TrackFormat::kDeepLabCut;
   }

@@ -1,6 +1,7 @@
 #include "gaitlift/io/tracks_csv.h"
 
 #include <cmath>
+#include <utility>
 
 #include "csv_table.h"
 #include "gaitlift/core/text.h"
@@ -100,9 +101,9 @@ Status CheckOrder(const CsvTable& t, const CommonColumns& cc, size_t r, long lon
 
 }  // namespace
 
-StatusOr<Tracks2d> ParseTracksCsv(const std::string& text, const std::string& name,
+StatusOr<Tracks2d> ParseTracksCsv(std::string text, const std::string& name,
                                   std::vector<std::string>* warnings) {
-  GAITLIFT_ASSIGN_OR_RETURN(CsvTable t, CsvTable::Parse(text, name));
+  GAITLIFT_ASSIGN_OR_RETURN(CsvTable t, CsvTable::Parse(std::move(text), name));
   GAITLIFT_ASSIGN_OR_RETURN(CommonColumns cc, FindColumns(t, "_conf", false, {}, warnings));
   if (t.num_rows() == 0) return InvalidArgument(name + ": no data rows after the header; expected one row per frame");
   Tracks2d tracks;
@@ -148,7 +149,7 @@ StatusOr<Tracks2d> ParseTracksCsv(const std::string& text, const std::string& na
 
 StatusOr<Tracks2d> ReadTracksCsv(const std::string& path, std::vector<std::string>* warnings) {
   GAITLIFT_ASSIGN_OR_RETURN(std::string text, ReadFileToString(path));
-  return ParseTracksCsv(text, path, warnings);
+  return ParseTracksCsv(std::move(text), path, warnings);
 }
 
 std::string FormatTracksCsv(const Tracks2d& tracks) {
@@ -181,9 +182,9 @@ namespace {
 const std::vector<std::string> kQualityColumns = {"reproj_err_px", "plane_id", "filled"};
 }
 
-StatusOr<JointTrajectories3d> ParseJointsCsv(const std::string& text, const std::string& name,
+StatusOr<JointTrajectories3d> ParseJointsCsv(std::string text, const std::string& name,
                                              std::vector<std::string>* warnings) {
-  GAITLIFT_ASSIGN_OR_RETURN(CsvTable t, CsvTable::Parse(text, name));
+  GAITLIFT_ASSIGN_OR_RETURN(CsvTable t, CsvTable::Parse(std::move(text), name));
   GAITLIFT_ASSIGN_OR_RETURN(CommonColumns cc, FindColumns(t, "_z", true, kQualityColumns, warnings));
   if (t.num_rows() == 0) return InvalidArgument(name + ": no data rows after the header; expected one row per frame");
   JointTrajectories3d joints;
@@ -245,7 +246,7 @@ StatusOr<JointTrajectories3d> ParseJointsCsv(const std::string& text, const std:
 
 StatusOr<JointTrajectories3d> ReadJointsCsv(const std::string& path, std::vector<std::string>* warnings) {
   GAITLIFT_ASSIGN_OR_RETURN(std::string text, ReadFileToString(path));
-  return ParseJointsCsv(text, path, warnings);
+  return ParseJointsCsv(std::move(text), path, warnings);
 }
 
 std::string FormatJointsCsv(const JointTrajectories3d& joints) {

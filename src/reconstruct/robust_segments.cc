@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "gaitlift/core/heap.h"
 #include "robust_solver.h"
 
 namespace gaitlift::reconstruct {
@@ -85,7 +86,14 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   };
   std::vector<std::thread> pool;
   const int threads = std::max(1, std::min<int>(options.num_threads, static_cast<int>(segs.size())));
-  for (int i = 1; i < threads; ++i) pool.emplace_back(work);
+  for (int i = 1; i < threads; ++i) {
+    pool.emplace_back([&] {
+      // A worker's own malloc arena in huge pages too (a glibc arena heap
+      // is at most 64 MiB; one segment's solve uses ~25 MiB).
+      AdviseHugePagesForThreadHeap(48u << 20);
+      work();
+    });
+  }
   work();
   for (std::thread& th : pool) th.join();
   for (size_t k = 0; k < segs.size(); ++k) {

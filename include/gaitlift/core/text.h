@@ -29,6 +29,8 @@ std::vector<std::string_view> SplitLines(std::string_view text);
 
 // Splits on a single-character delimiter, keeping empty fields.
 std::vector<std::string_view> SplitFields(std::string_view line, char delim);
+// The same into *out (its storage reused: no allocation per line).
+void SplitFields(std::string_view line, char delim, std::vector<std::string_view>* out);
 // Splits on runs of spaces and tabs.
 std::vector<std::string_view> SplitWhitespace(std::string_view line);
 
@@ -42,8 +44,12 @@ std::optional<long long> ParseInt(std::string_view s);
 // Formats a double so that it reads back to exactly the same value (shortest
 // round-trip form, '.' decimal).
 std::string FormatDouble(double v);
-// Formats with a fixed number of digits after the point.
+// Formats with a fixed number of digits after the point, correctly rounded
+// (as std::to_chars), with no "-0.000".
 std::string FormatFixed(double v, int decimals);
+// The same, appended to *out: no allocation per number (the BVH and CSV
+// writers format millions).
+void AppendFixed(std::string* out, double v, int decimals);
 
 bool IEquals(std::string_view a, std::string_view b);
 bool EndsWith(std::string_view s, std::string_view suffix);

@@ -26,13 +26,13 @@ inline constexpr size_t kMaxFrames = 20'000'000;  // Rows accepted in one file.
 
 // `warnings` (may be null) collects non-fatal notes such as ignored columns.
 StatusOr<Tracks2d> ReadTracksCsv(const std::string& path, std::vector<std::string>* warnings);
-StatusOr<Tracks2d> ParseTracksCsv(const std::string& text, const std::string& name,
+StatusOr<Tracks2d> ParseTracksCsv(std::string text, const std::string& name,
                                   std::vector<std::string>* warnings);
 // Writes only the joints in has_joint; missing observations as empty cells.
 std::string FormatTracksCsv(const Tracks2d& tracks);
 
 StatusOr<JointTrajectories3d> ReadJointsCsv(const std::string& path, std::vector<std::string>* warnings);
-StatusOr<JointTrajectories3d> ParseJointsCsv(const std::string& text, const std::string& name,
+StatusOr<JointTrajectories3d> ParseJointsCsv(std::string text, const std::string& name,
                                              std::vector<std::string>* warnings);
 std::string FormatJointsCsv(const JointTrajectories3d& joints);
 

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <charconv>
 #include <cmath>
+#include <random>
+#include <string>
 
 namespace gaitlift {
 namespace {
@@ -41,6 +45,39 @@ TEST(FormatDouble, RoundTripsExactly) {
   }
   EXPECT_EQ(FormatFixed(-0.0000001, 3), "0.000");
   EXPECT_EQ(FormatFixed(0.0333333333, 8), "0.03333333");
+}
+
+// std::to_chars's correctly rounded digits, with "-0.000" written "0.000".
+std::string ReferenceFixed(double v, int decimals) {
+  std::array<char, 400> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed, decimals);
+  std::string s(buf.data(), r.ptr);
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
+}
+
+TEST(FormatFixed, MatchesToCharsDigitForDigit) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> mag(-9.0, 7.0);
+  std::uniform_int_distribution<int> dec(0, 12);
+  for (int i = 0; i < 200000; ++i) {
+    const double v = std::pow(10.0, mag(rng)) * (i % 2 ? -1.0 : 1.0);
+    const int d = dec(rng);
+    ASSERT_EQ(FormatFixed(v, d), ReferenceFixed(v, d)) << v << " with " << d << " decimals";
+  }
+  // Halves and near-halves, where multiplying by 10^d can round the wrong way.
+  for (double v : {0.5, 1.5, 2.5, -0.5, 0.125, 0.375, 1.0005, 2.675, 1.0000005, 0.0000005, 123.4565, -7.9995,
+                   4503599627370495.5, 1e15, 1e20, -1e22, 0.0, -0.0, 1e-320}) {
+    for (int d = 0; d <= 12; ++d) {
+      EXPECT_EQ(FormatFixed(v, d), ReferenceFixed(v, d)) << v << " with " << d << " decimals";
+      EXPECT_EQ(FormatFixed(std::nextafter(v, 1e300), d), ReferenceFixed(std::nextafter(v, 1e300), d));
+      EXPECT_EQ(FormatFixed(std::nextafter(v, -1e300), d), ReferenceFixed(std::nextafter(v, -1e300), d));
+    }
+  }
+  EXPECT_EQ(FormatFixed(std::nan(""), 3), "nan");
+  std::string out = "x ";
+  AppendFixed(&out, -12.34567, 3);
+  EXPECT_EQ(out, "x -12.346");
 }
 
 }  // namespace

@@ -1,0 +1,23 @@
+// Heap tuning for the solver's large, short-lived buffers.
+//
+// On this project's CI machine (a VM) each first touch of a 4 KiB page costs
+// about 10 us, and a 10k-frame convert touches ~16,000 of them (its working
+// set: the normal equations, the factor's panels, the residual blocks).
+// Backed by 2 MiB transparent huge pages, a region faults once per 2 MiB.
+#pragma once
+
+#include <cstddef>
+
+namespace gaitlift {
+
+// Grows the calling thread's malloc arena by `bytes` and advises the kernel
+// to back that span with transparent huge pages (madvise(MADV_HUGEPAGE)),
+// so that later allocations from it fault 2 MiB at a time. Nothing is
+// touched: resident memory grows only as the memory is used. It holds as
+// long as the heap keeps the freed span (gaitlift's main() sets glibc's
+// trim threshold above it); with another C library, or where the kernel
+// does not offer huge pages on advice, it does nothing. Returns whether the
+// advice was taken.
+bool AdviseHugePagesForThreadHeap(std::size_t bytes);
+
+}  // namespace gaitlift
