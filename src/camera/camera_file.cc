@@ -2,7 +2,6 @@
 // calibration writes them), plus the paper's Tsai parameters.
 #include <Eigen/Dense>
 #include <cmath>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <nlohmann/json.hpp>
 
@@ -98,10 +97,12 @@ Status ReadExtrinsics(const cv::FileNode& root, CameraModel* cam) {
   }
   if (rname == "rvec") {
     GAITLIFT_ASSIGN_OR_RETURN(std::vector<double> r, Numbers(rnode, rname, 3));
-    cv::Mat R;
-    cv::Rodrigues(cv::Vec3d(r[0], r[1], r[2]), R);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) cam->cam_from_world_rotation(i, j) = R.at<double>(i, j);
+    // Rodrigues's formula: the vector's direction is the axis, its length the angle (as cv::Rodrigues;
+    // done here so that reading a camera does not load OpenCV's calib3d and the libraries it pulls in).
+    const Eigen::Vector3d rv(r[0], r[1], r[2]);
+    const double angle = rv.norm();
+    cam->cam_from_world_rotation = angle < 1e-300 ? Eigen::Matrix3d::Identity()
+                                                  : Eigen::AngleAxisd(angle, rv / angle).toRotationMatrix();
   } else {
     GAITLIFT_ASSIGN_OR_RETURN(std::vector<double> r, Numbers(rnode, rname, 9));
     for (int i = 0; i < 3; ++i)

@@ -46,7 +46,9 @@ TEST(CameraFile, ReadsOpenCvYamlWithRvecAndTvec) {
   EXPECT_TRUE(cam->has_extrinsics);
   cv::Mat R;
   cv::Rodrigues(cv::Vec3d(0.1, -0.2, 0.05), R);
-  EXPECT_NEAR(cam->cam_from_world_rotation(1, 2), R.at<double>(1, 2), 1e-12);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(cam->cam_from_world_rotation(i, j), R.at<double>(i, j), 1e-12);
+  }
   EXPECT_DOUBLE_EQ(cam->cam_from_world_translation_m.z(), 5.0);
 }
 
