@@ -115,6 +115,7 @@ class OwnMinimiser {
     int local_offset = 0;     // Into vars_ (its variables, block by block).
     int locals = 0;
     int pair_offset = 0;      // Into pairs_ (H offsets of its locals' lower triangle).
+    int block_offset = 0;     // Into xs_ and jacs_.
   };
   void Analyse();
   // The cost at the blocks' current values; with `linearise`, also the
@@ -145,10 +146,13 @@ class OwnMinimiser {
   SupernodalCholesky cholesky_;
   Eigen::VectorXd diag_values_;
   bool analysed_ = false;
+  // Per residual, per parameter block (from its layout's block_offset): the
+  // values, and where the cost writes the block's Jacobian (nullptr when
+  // the block is held constant); the cost function reads these directly.
+  std::vector<const double*> xs_;
+  std::vector<double*> jacs_;
   // Scratch.
   std::vector<double> r_, jac_, local_;
-  std::vector<double*> jac_ptrs_;
-  std::vector<const double*> x_ptrs_;
 };
 
 void OwnMinimiser::Analyse() {
@@ -309,6 +313,17 @@ void OwnMinimiser::Analyse() {
   }
   jac_.assign(static_cast<size_t>(max_rows_) * max_params_, 0.0);
   local_.assign(static_cast<size_t>(max_rows_) * max_locals_, 0.0);
+  for (size_t i = 0; i < p_.residuals_.size(); ++i) {
+    Layout& l = layout_[i];
+    l.block_offset = static_cast<int>(xs_.size());
+    int col = 0;
+    for (int bi : p_.residuals_[i].blocks) {
+      const LeastSquaresProblem::Block& b = blocks[bi];
+      xs_.push_back(b.x);
+      jacs_.push_back(b.first_var >= 0 ? jac_.data() + static_cast<size_t>(col) * l.rows : nullptr);
+      col += b.size;
+    }
+  }
   g_.setZero(num_vars_);
   d2_.setZero(num_vars_);
   diag_values_.resize(num_vars_);
@@ -355,7 +370,8 @@ void OwnMinimiser::Scatter(const Eigen::VectorXd& x) {
 
 // Adds a residual block's J'J (lower triangle, at its pair offsets) and J'r
 // to the normal equations; J is column-major with kRows rows (0: m rows,
-// not known at compile time, which is slower).
+// not known at compile time, which is slower). Four dot products at a time:
+// one alone is a chain of dependent multiply-adds, four are independent.
 template <int kRows>
 void AddNormal(const double* J, const double* r, int n, const int* vars, const int* pairs, double* h, double* g,
                int m = kRows) {
@@ -365,7 +381,24 @@ void AddNormal(const double* J, const double* r, int n, const int* vars, const i
     double ga = 0.0;
     for (int row = 0; row < rows; ++row) ga += ja[row] * r[row];
     g[vars[a]] += ga;
-    for (int b = 0; b <= a; ++b) {
+    int b = 0;
+    for (; b + 3 <= a; b += 4) {
+      const double* jb = J + b * rows;
+      double d0 = 0.0, d1 = 0.0, d2 = 0.0, d3 = 0.0;
+      for (int row = 0; row < rows; ++row) {
+        const double x = ja[row];
+        d0 += x * jb[row];
+        d1 += x * jb[rows + row];
+        d2 += x * jb[2 * rows + row];
+        d3 += x * jb[3 * rows + row];
+      }
+      h[pairs[0]] += d0;
+      h[pairs[1]] += d1;
+      h[pairs[2]] += d2;
+      h[pairs[3]] += d3;
+      pairs += 4;
+    }
+    for (; b <= a; ++b) {
       const double* jb = J + b * rows;
       double dot = 0.0;
       for (int row = 0; row < rows; ++row) dot += ja[row] * jb[row];
@@ -384,19 +417,9 @@ double OwnMinimiser::Evaluate(bool linearise) {
   for (size_t i = 0; i < p_.residuals_.size(); ++i) {
     const LeastSquaresProblem::Residual& res = p_.residuals_[i];
     const Layout& l = layout_[i];
-    const size_t nb = res.blocks.size();
-    x_ptrs_.resize(nb);
-    jac_ptrs_.resize(nb);
-    int col = 0;
-    for (size_t k = 0; k < nb; ++k) {
-      const LeastSquaresProblem::Block& b = p_.blocks_[res.blocks[k]];
-      x_ptrs_[k] = b.x;
-      jac_ptrs_[k] = b.first_var >= 0 ? jac_.data() + static_cast<size_t>(col) * l.rows : nullptr;
-      col += b.size;
-    }
     double* r = r_.data() + l.residual_offset;
     const bool want = linearise && l.locals > 0;
-    if (!res.cost->Evaluate(x_ptrs_.data(), r, want ? jac_ptrs_.data() : nullptr)) {
+    if (!res.cost->Evaluate(xs_.data() + l.block_offset, r, want ? jacs_.data() + l.block_offset : nullptr)) {
       return std::numeric_limits<double>::infinity();
     }
     double s = 0.0;

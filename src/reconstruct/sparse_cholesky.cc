@@ -123,7 +123,7 @@ void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner) {
     const long long m = row_start_[s + 1] - row_start_[s], w = last + 1 - f;
     panel_start_[s + 1] = panel_start_[s] + m * w;
   }
-  panel_.assign(static_cast<size_t>(panel_start_[ns]), 0.0);
+  panel_.reset(new double[static_cast<size_t>(panel_start_[ns])]);
   relative_.assign(n, 0);
   head_.assign(ns, -1);
   next_.assign(ns, -1);
@@ -138,7 +138,7 @@ bool SupernodalCholesky::Factorise(const double* values) {
     const int f = first_[s], l = first_[s + 1], w = l - f;
     const int* rs = rows_.data() + row_start_[s];
     const int m = row_start_[s + 1] - row_start_[s];
-    double* p = panel_.data() + panel_start_[s];
+    double* p = panel_.get() + panel_start_[s];
     std::fill(p, p + static_cast<long long>(m) * w, 0.0);
     for (int i = 0; i < m; ++i) relative_[rs[i]] = i;
     for (int c = 0; c < w; ++c) {
@@ -153,7 +153,7 @@ bool SupernodalCholesky::Factorise(const double* values) {
       int end = begin;
       while (end < md && rd[end] < l) ++end;
       const int below = md - begin, across = end - begin;
-      const Panel pd(panel_.data() + panel_start_[d], md, wd);
+      const Panel pd(panel_.get() + panel_start_[d], md, wd);
       update_.resize(static_cast<size_t>(below) * across);
       Panel u(update_.data(), below, across);
       u.noalias() = pd.block(begin, 0, below, wd) * pd.block(begin, 0, across, wd).transpose();
@@ -192,7 +192,7 @@ void SupernodalCholesky::Solve(Eigen::VectorXd* x) const {
     const int f = first_[s], w = first_[s + 1] - f;
     const int* rs = rows_.data() + row_start_[s];
     const int m = row_start_[s + 1] - row_start_[s];
-    const double* p = panel_.data() + panel_start_[s];
+    const double* p = panel_.get() + panel_start_[s];
     for (int c = 0; c < w; ++c) {
       const double* col = p + static_cast<long long>(c) * m;
       const double y = b[f + c] /= col[c];
@@ -203,7 +203,7 @@ void SupernodalCholesky::Solve(Eigen::VectorXd* x) const {
     const int f = first_[s], w = first_[s + 1] - f;
     const int* rs = rows_.data() + row_start_[s];
     const int m = row_start_[s + 1] - row_start_[s];
-    const double* p = panel_.data() + panel_start_[s];
+    const double* p = panel_.get() + panel_start_[s];
     for (int c = w - 1; c >= 0; --c) {
       const double* col = p + static_cast<long long>(c) * m;
       double sum = b[f + c];

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 namespace gaitlift::reconstruct {
@@ -25,7 +26,7 @@ class SupernodalCholesky {
   void Solve(Eigen::VectorXd* b) const;
 
   int num_supernodes() const { return static_cast<int>(first_.size()) - 1; }
-  long long nonzeros() const { return static_cast<long long>(panel_.size()); }  // Stored entries of L (panels).
+  long long nonzeros() const { return panel_start_.empty() ? 0 : panel_start_.back(); }  // Stored entries of L (panels).
 
  private:
   int n_ = 0;
@@ -36,7 +37,7 @@ class SupernodalCholesky {
   std::vector<int> row_start_;  // Rows of supernode s: rows_[row_start_[s] .. row_start_[s + 1]).
   std::vector<int> rows_;       // Its own columns first, then the rows below, increasing.
   std::vector<long long> panel_start_;  // Its dense panel (rows x columns, column-major) in panel_.
-  std::vector<double> panel_;
+  std::unique_ptr<double[]> panel_;  // Not initialised: Factorise fills each panel before use.
   // Scratch for Factorise.
   std::vector<int> relative_, head_, next_, cursor_;
   std::vector<double> update_;
