@@ -125,8 +125,7 @@ void AppendFixed(std::string* out, double v, int decimals) {
     const double x = std::abs(v) * kPow10[decimals];
     if (x < 1e15) {
       const double whole = std::floor(x), frac = x - whole;  // Both exact below 2^52.
-      const double ulp = std::nextafter(x, 2e15) - x;
-      if (std::abs(frac - 0.5) > 4.0 * ulp) {
+      if (std::abs(frac - 0.5) > x * 0x1p-50) {  // Four ulps of x or more.
         const auto n = static_cast<std::uint64_t>(whole) + (frac > 0.5 ? 1u : 0u);
         char buf[32];
         char* end = buf + sizeof buf;
