@@ -538,6 +538,7 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
   Gather(&x);
   bool linearised = true;  // The dogleg's two steps are for the current point.
   double g_gn = 0, g_c = 0, h_gg = 0, h_gc = 0, h_cc = 0;  // g'gn, g'c, gn'H gn, gn'H c, c'H c.
+  bool have_cauchy = false;  // The Cauchy step and its terms are for the current point.
   double predicted = 0;  // The model's decrease for the step.
   const char* why = "iteration limit";
   sum.termination = Summary::Termination::kNoConvergence;
@@ -559,20 +560,25 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
           sum.termination = Summary::Termination::kFailure;
           break;
         }
-        // Steepest descent in the metric: -alpha D^-2 g, alpha minimising the model.
+        // The model's curvature along the Gauss-Newton step, from
+        // (H + mu D^2) gn = -g: no product with H.
+        g_gn = g_.dot(gn_);
+        h_gg = -g_gn - mu * gn_.dot(d2_.cwiseProduct(gn_));
+        g_c = h_gc = h_cc = 0.0;
+        have_cauchy = false;
+        linearised = false;
+      }
+      if (!have_cauchy && d2_.cwiseSqrt().cwiseProduct(gn_).norm() > radius) {
+        // Steepest descent in the metric: -alpha D^-2 g, alpha minimising the
+        // model; needed only when the Gauss-Newton step leaves the region.
         const Eigen::VectorXd v = g_.cwiseQuotient(d2_);
         const double vhv = v.dot(Multiply(v));
         const double alpha = g_.dot(v) / std::max(vhv, 1e-300);
         cauchy_ = -alpha * v;
-        // The model's curvature along the two steps, from (H + mu D^2) gn = -g:
-        // no further products with H.
-        const Eigen::VectorXd d2gn = d2_.cwiseProduct(gn_);
-        g_gn = g_.dot(gn_);
         g_c = g_.dot(cauchy_);
-        h_gg = -g_gn - mu * gn_.dot(d2gn);
-        h_gc = -g_c - mu * d2gn.dot(cauchy_);
+        h_gc = -g_c - mu * d2_.cwiseProduct(gn_).dot(cauchy_);
         h_cc = alpha * alpha * vhv;
-        linearised = false;
+        have_cauchy = true;
       }
       double a = 0, b = 0;
       step = Dogleg(radius, &a, &b);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 
+#include "gaitlift/core/heap.h"
 #include "gaitlift/reconstruct/leg_reconstructor.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
@@ -98,4 +99,13 @@ BENCHMARK(BM_Ga)->Arg(300)->Unit(benchmark::kMillisecond)->Iterations(1);
 }  // namespace
 }  // namespace gaitlift
 
-BENCHMARK_MAIN();
+// The heap as gaitlift's main() sets it (src/cli/main.cc), so that the
+// figures are those of the command line.
+int main(int argc, char** argv) {
+  gaitlift::ConfigureHeapForSolver();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -20,4 +20,12 @@ namespace gaitlift {
 // advice was taken.
 bool AdviseHugePagesForThreadHeap(std::size_t bytes);
 
+// The process's malloc set for the solver, once at start-up before any
+// thread: buffers up to 256 MiB come from the heap and stay there when
+// freed (glibc would otherwise mmap them fresh for every segment and stage,
+// each first touch a page fault, and unmap them on free), and the main
+// heap's first 240 MiB are advised into huge pages. gaitlift's main() and
+// the solver benchmark call it; a program using the library may.
+void ConfigureHeapForSolver();
+
 }  // namespace gaitlift
