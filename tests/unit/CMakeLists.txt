@@ -1,5 +1,5 @@
 gaitlift_add_test(NAME core_test LABEL unit/core
-  SRCS core/text_test.cc core/atomic_file_test.cc
+  SRCS core/text_test.cc core/atomic_file_test.cc core/heap_test.cc
   LINK_LIBS gaitlift::core)
 gaitlift_add_test(NAME io_test LABEL unit/io
   SRCS io/tracks_csv_test.cc
