@@ -267,6 +267,17 @@ void RobustSolver::Initialise() {
     const int c = std::min(k * win_.step, n_ - 1);
     psi[k] = heading_between(std::max(0, c - win_.step), std::min(n_ - 1, c + win_.step));
   }
+  // A direction of travel seen in fewer than three windows in a row (about
+  // 0.7 s) is taken for noise in the range estimate, not travel: on a walk in
+  // place (a treadmill) two such windows once set the heading of a whole
+  // 900-frame segment 90 degrees off, and its solve converged to a mirrored
+  // pose at the iteration cap.
+  for (int k = 0; k < win_.count;) {
+    int e = k;
+    while (e < win_.count && !std::isnan(psi[e])) ++e;
+    if (e - k < 3) std::fill(psi.begin() + k, psi.begin() + e, kNaN);
+    k = e + 1;
+  }
   // Unwrap towards the overall heading, then fill.
   double prev = overall;
   for (int k = 0; k < win_.count; ++k) {
