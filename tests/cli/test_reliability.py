@@ -2,6 +2,7 @@
 previous outputs intact and no temporary behind; identical inputs give
 identical bytes, with any thread count."""
 import os
+import pathlib
 import signal
 import subprocess
 import time
@@ -68,3 +69,37 @@ class Reliability(CliTestCase):
 if __name__ == "__main__":
     import unittest
     unittest.main()
+
+
+class WalkingInPlace(CliTestCase):
+    """A treadmill walk has no direction of travel; noise in the range
+    estimate once read as travel in two heading windows and turned one
+    900-frame stretch's heading 90 degrees: its solve converged to a mirrored
+    pose (pelvis 2 mm wide, 651 of 7,200 points outliers) at the iteration
+    cap. The stretch is frames 21,750-22,649 of the speed benchmark's
+    treadmill walk (scripts/bench), with synth's default noise draw."""
+
+    def test_a_stretch_of_walking_in_place_keeps_its_heading(self):
+        import importlib.machinery
+        import importlib.util
+        source = pathlib.Path(os.environ.get("GAITLIFT_SOURCE_DIR", pathlib.Path(__file__).parents[2]))
+        loader = importlib.machinery.SourceFileLoader("make_demo", str(source / "scripts" / "make-demo"))
+        demo = importlib.util.module_from_spec(importlib.util.spec_from_loader("make_demo", loader))
+        loader.exec_module(demo)
+        demo.SECONDS = 22650 / demo.FPS
+        demo.STRIDE_M = 0.0  # In place.
+        demo.write_bvh(self.dir / "walk.bvh")
+        rc, _, err = run("synth", self.dir / "walk.bvh", "--camera", "paper", "-o", self.dir / "t.csv", "--noise-px", "1",
+                         "--keep-offscreen", "-q")
+        self.assertEqual(rc, 0, err)
+        lines = (self.dir / "t.csv").read_text().splitlines()
+        (self.dir / "stretch.csv").write_text("\n".join([lines[0]] + lines[1 + 21750:1 + 22650]) + "\n")
+        rc, out, err = run("reconstruct", self.dir / "stretch.csv", "--camera", self.dir / "t.camera.yaml", "-o",
+                           self.dir / "j.csv", "--height", "1.75", "--threads", "1")
+        self.assertEqual(rc, 0, err)
+        summary = out.splitlines()[0]
+        outliers = int(summary.split(" outliers")[0].rsplit(" ", 1)[1])
+        self.assertLess(outliers, 20, summary)
+        self.assertNotIn("iteration limit", out)
+        pelvis_m = float(out.split("pelvis ")[1].split(" m")[0])
+        self.assertGreater(pelvis_m, 0.2, out)
