@@ -36,8 +36,17 @@ StatusOr<std::string> FormatBvh(const anim::Skeleton& sk, const anim::AnimationC
   for (int a : order.axes) rot_channels += std::string(" ") + static_cast<char>('X' + a) + "rotation";
   const double u = options.units_per_metre;
   const int dec = options.decimals;
+  // Three values, space-separated, appended to s.
+  auto append3 = [&](std::string* s, const Eigen::Vector3d& v) {
+    for (int k = 0; k < 3; ++k) {
+      if (k > 0) *s += ' ';
+      AppendFixed(s, v[k], dec);
+    }
+  };
   auto vec = [&](const Eigen::Vector3d& v) {
-    return FormatFixed(v.x() * u, dec) + " " + FormatFixed(v.y() * u, dec) + " " + FormatFixed(v.z() * u, dec);
+    std::string s;
+    append3(&s, v * u);
+    return s;
   };
   std::string out = "HIERARCHY\n";
   // Depth-first writing; the skeleton lists parents before children.
@@ -68,19 +77,11 @@ StatusOr<std::string> FormatBvh(const anim::Skeleton& sk, const anim::AnimationC
   out.reserve(out.size() + clip.num_frames() * (3 + 3 * dfs.size()) * static_cast<size_t>(dec + 5));
   for (size_t f = 0; f < clip.num_frames(); ++f) {
     // The root's OFFSET is written as 0: its rest offset goes into the position channels.
-    const Eigen::Vector3d root = (clip.root_translation_m[f] + sk.joints[0].rest_offset_m) * u;
-    for (int k = 0; k < 3; ++k) {
-      if (k > 0) out += ' ';
-      AppendFixed(&out, root[k], dec);
-    }
+    append3(&out, (clip.root_translation_m[f] + sk.joints[0].rest_offset_m) * u);
     for (int j : dfs) {
-      const Eigen::Vector3d e =
-          anim::EulerDegFromMatrix(order, clip.local_rotation[f][j].toRotationMatrix(), previous[j]);
-      previous[j] = e;
-      for (int k = 0; k < 3; ++k) {
-        out += ' ';
-        AppendFixed(&out, e[k], dec);
-      }
+      previous[j] = anim::EulerDegFromMatrix(order, clip.local_rotation[f][j].toRotationMatrix(), previous[j]);
+      out += ' ';
+      append3(&out, previous[j]);
     }
     out += '\n';
   }

@@ -447,12 +447,9 @@ TrackFormat Detect(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char buf[64] = {};
   in.read(buf, sizeof buf);
-  const std::string head(buf, static_cast<size_t>(in.gcount()));
-  {
-    std::string_view h = head;
-    if (HasUtf8Bom(h)) h.remove_prefix(3);
-    if (ToLower(Trim(h.substr(0, 8))).rfind("scorer", 0) == 0) return TrackFormat::kDeepLabCut;
-  }
+  std::string_view head(buf, static_cast<size_t>(in.gcount()));
+  if (HasUtf8Bom(head)) head.remove_prefix(3);
+  if (ToLower(Trim(head.substr(0, 8))).rfind("scorer", 0) == 0) return TrackFormat::kDeepLabCut;
   return TrackFormat::kCsv;
 }
 

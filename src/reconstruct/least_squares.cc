@@ -143,6 +143,7 @@ class OwnMinimiser {
   std::vector<double> h_;
   Eigen::VectorXd g_, d2_;   // J'r; the clamped diagonal of J'J (the metric).
   Eigen::VectorXd gn_, cauchy_;  // The dogleg's two steps (in variables).
+  double gn_norm_ = 0.0;         // |D gn|: the Gauss-Newton step's length in the metric.
   SupernodalCholesky cholesky_;
   Eigen::VectorXd diag_values_;
   bool analysed_ = false;
@@ -499,11 +500,10 @@ bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
 // step cut to the region, else the point where the path between them
 // leaves it.
 Eigen::VectorXd OwnMinimiser::Dogleg(double radius, double* a, double* b) const {
-  const Eigen::VectorXd d = d2_.cwiseSqrt();
-  const double gn_norm = (d.cwiseProduct(gn_)).norm();
   *a = 1.0;
   *b = 0.0;
-  if (gn_norm <= radius) return gn_;
+  if (gn_norm_ <= radius) return gn_;
+  const Eigen::VectorXd d = d2_.cwiseSqrt();
   const double c_norm = (d.cwiseProduct(cauchy_)).norm();
   *a = 0.0;
   *b = radius / c_norm;
@@ -564,11 +564,12 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
         // (H + mu D^2) gn = -g: no product with H.
         g_gn = g_.dot(gn_);
         h_gg = -g_gn - mu * gn_.dot(d2_.cwiseProduct(gn_));
+        gn_norm_ = d2_.cwiseSqrt().cwiseProduct(gn_).norm();
         g_c = h_gc = h_cc = 0.0;
         have_cauchy = false;
         linearised = false;
       }
-      if (!have_cauchy && d2_.cwiseSqrt().cwiseProduct(gn_).norm() > radius) {
+      if (!have_cauchy && gn_norm_ > radius) {
         // Steepest descent in the metric: -alpha D^-2 g, alpha minimising the
         // model; needed only when the Gauss-Newton step leaves the region.
         const Eigen::VectorXd v = g_.cwiseQuotient(d2_);
