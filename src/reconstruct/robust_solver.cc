@@ -908,7 +908,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // (1 px, four noise draws, both sides, side and 60 deg; 2 px; drops + mistracks; in image: 120
   // cases): MPJPE within -0.8 / +0.1 mm, 15 % less time on the speed table's treadmill walk (the
   // last iterations each took < 1e-5 of the cost).
-  so.function_tolerance = 1e-5;
+  // A stage-0 solve that compares no facings only starts stage 1, which
+  // refines everything it found: 1e-3 there against 1e-5, on the 120 cases
+  // above: MPJPE within -0.3 / +0.1 mm (and at 0.5 and 4 px, at 30 deg: 48
+  // cases, within -2.8 / +0.4 mm); stage 0 of the speed table's segments took
+  // 4 iterations instead of 6-7, and a 10k-frame convert 17 % less time.
+  so.function_tolerance = stage == 0 && !alt_ ? 1e-3 : 1e-5;
   so.parameter_tolerance = 1e-7;
   const LeastSquaresProblem::Summary summary = problem.Solve(so);
   using Termination = LeastSquaresProblem::Summary::Termination;
