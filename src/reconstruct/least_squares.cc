@@ -487,12 +487,10 @@ bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
     cholesky_.Analyse(num_vars_, h_outer_.data(), h_inner_.data());
     analysed_ = true;
   }
-  const bool ok = cholesky_.Factorise(v);
-  for (int c = 0; c < num_vars_; ++c) v[h_outer_[c]] = diag_values_[c];
-  if (!ok) return false;
   *step = -g_;
-  cholesky_.Solve(step);
-  return step->allFinite();
+  const bool ok = cholesky_.FactoriseAndSolve(v, step);
+  for (int c = 0; c < num_vars_; ++c) v[h_outer_[c]] = diag_values_[c];
+  return ok && step->allFinite();
 }
 
 // Powell's dogleg in the metric D = sqrt(diag(J'J)): the Gauss-Newton step

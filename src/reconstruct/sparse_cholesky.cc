@@ -130,7 +130,13 @@ void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner) {
   cursor_.assign(ns, 0);
 }
 
-bool SupernodalCholesky::Factorise(const double* values) {
+bool SupernodalCholesky::FactoriseAndSolve(const double* values, Eigen::VectorXd* b) {
+  if (!Factorise(values, b->data())) return false;
+  for (int s = num_supernodes() - 1; s >= 0; --s) Backward(s, b->data());
+  return true;
+}
+
+bool SupernodalCholesky::Factorise(const double* values, double* forward) {
   using Panel = Eigen::Map<Eigen::MatrixXd>;
   const int ns = num_supernodes();
   std::fill(head_.begin(), head_.end(), -1);
@@ -181,36 +187,40 @@ bool SupernodalCholesky::Factorise(const double* values) {
       next_[s] = head_[t];
       head_[t] = s;
     }
+    if (forward != nullptr) Forward(s, forward);
   }
   return true;
 }
 
+void SupernodalCholesky::Forward(int s, double* b) const {
+  const int f = first_[s], w = first_[s + 1] - f;
+  const int* rs = rows_.data() + row_start_[s];
+  const int m = row_start_[s + 1] - row_start_[s];
+  const double* p = panel_.get() + panel_start_[s];
+  for (int c = 0; c < w; ++c) {  // Column by column.
+    const double* col = p + static_cast<long long>(c) * m;
+    const double y = b[f + c] /= col[c];
+    for (int i = c + 1; i < m; ++i) b[rs[i]] -= col[i] * y;
+  }
+}
+
+void SupernodalCholesky::Backward(int s, double* b) const {
+  const int f = first_[s], w = first_[s + 1] - f;
+  const int* rs = rows_.data() + row_start_[s];
+  const int m = row_start_[s + 1] - row_start_[s];
+  const double* p = panel_.get() + panel_start_[s];
+  for (int c = w - 1; c >= 0; --c) {
+    const double* col = p + static_cast<long long>(c) * m;
+    double sum = b[f + c];
+    for (int i = c + 1; i < m; ++i) sum -= col[i] * b[rs[i]];
+    b[f + c] = sum / col[c];
+  }
+}
+
 void SupernodalCholesky::Solve(Eigen::VectorXd* x) const {
-  double* b = x->data();
   const int ns = num_supernodes();
-  for (int s = 0; s < ns; ++s) {  // L y = b, column by column.
-    const int f = first_[s], w = first_[s + 1] - f;
-    const int* rs = rows_.data() + row_start_[s];
-    const int m = row_start_[s + 1] - row_start_[s];
-    const double* p = panel_.get() + panel_start_[s];
-    for (int c = 0; c < w; ++c) {
-      const double* col = p + static_cast<long long>(c) * m;
-      const double y = b[f + c] /= col[c];
-      for (int i = c + 1; i < m; ++i) b[rs[i]] -= col[i] * y;
-    }
-  }
-  for (int s = ns - 1; s >= 0; --s) {  // L' x = y.
-    const int f = first_[s], w = first_[s + 1] - f;
-    const int* rs = rows_.data() + row_start_[s];
-    const int m = row_start_[s + 1] - row_start_[s];
-    const double* p = panel_.get() + panel_start_[s];
-    for (int c = w - 1; c >= 0; --c) {
-      const double* col = p + static_cast<long long>(c) * m;
-      double sum = b[f + c];
-      for (int i = c + 1; i < m; ++i) sum -= col[i] * b[rs[i]];
-      b[f + c] = sum / col[c];
-    }
-  }
+  for (int s = 0; s < ns; ++s) Forward(s, x->data());
+  for (int s = ns - 1; s >= 0; --s) Backward(s, x->data());
 }
 
 }  // namespace gaitlift::reconstruct

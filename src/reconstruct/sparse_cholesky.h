@@ -21,14 +21,23 @@ class SupernodalCholesky {
   // rows >= j in increasing order, the diagonal first.
   void Analyse(int n, const int* outer, const int* inner);
   // L L' = A for values on that pattern; false when A is not positive definite.
-  bool Factorise(const double* values);
+  bool Factorise(const double* values) { return Factorise(values, nullptr); }
   // x = A^-1 b, in place.
   void Solve(Eigen::VectorXd* b) const;
+  // Both at once, b = A^-1 b in place (b is left undefined when false): L y = b
+  // is solved panel by panel as each is factorised, while the panel is still
+  // in cache, instead of in a second pass over all of L. The same arithmetic
+  // in the same order as Factorise then Solve.
+  bool FactoriseAndSolve(const double* values, Eigen::VectorXd* b);
 
   int num_supernodes() const { return static_cast<int>(first_.size()) - 1; }
   long long nonzeros() const { return panel_start_.empty() ? 0 : panel_start_.back(); }  // Stored entries of L (panels).
 
  private:
+  bool Factorise(const double* values, double* forward);
+  void Forward(int s, double* b) const;   // L y = b for supernode s's columns (after those before it).
+  void Backward(int s, double* b) const;  // L' x = y for them (after those after it).
+
   int n_ = 0;
   const int* outer_ = nullptr;  // A's pattern (the caller keeps it).
   const int* inner_ = nullptr;

@@ -66,6 +66,10 @@ TEST(SupernodalCholesky, SolvesLikeADenseCholesky) {
       const Eigen::VectorXd expected = scaled.llt().solve(rhs);
       EXPECT_LT((x - expected).lpNorm<Eigen::Infinity>(), 1e-10 * (1.0 + expected.lpNorm<Eigen::Infinity>()))
           << "n " << n << " band " << band;
+      // The fused form does the same arithmetic in the same order: the same bits.
+      Eigen::VectorXd fused = rhs;
+      ASSERT_TRUE(chol.FactoriseAndSolve(ls.values.data(), &fused));
+      for (int i = 0; i < n; ++i) ASSERT_EQ(fused[i], x[i]) << "n " << n << " entry " << i;
     }
   }
 }
@@ -77,6 +81,8 @@ TEST(SupernodalCholesky, RefusesAnIndefiniteMatrix) {
   SupernodalCholesky chol;
   chol.Analyse(60, l.outer.data(), l.inner.data());
   EXPECT_FALSE(chol.Factorise(l.values.data()));
+  Eigen::VectorXd b = Eigen::VectorXd::Ones(60);
+  EXPECT_FALSE(chol.FactoriseAndSolve(l.values.data(), &b));
 }
 
 }  // namespace
