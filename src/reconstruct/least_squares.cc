@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <utility>
 
@@ -17,6 +18,10 @@ LeastSquaresProblem::~LeastSquaresProblem() = default;
 int LeastSquaresProblem::BlockOf(double* x, int size) {
   const auto [it, added] = index_.emplace(x, static_cast<int>(blocks_.size()));
   if (added) {
+    if (size > 32) {  // Entry masks (free entries, DependsOnEntries) are 32 bits: a programming error.
+      std::fprintf(stderr, "LeastSquaresProblem: a parameter block of %d entries (at most 32)\n", size);
+      std::abort();
+    }
     Block b;
     b.x = x;
     b.size = size;
@@ -171,7 +176,16 @@ void OwnMinimiser::Analyse() {
     free_[i] = b.size - static_cast<int>(b.fixed.size());
     num_vars_ += free_[i];
   }
-  auto fv = [&](int bi) { return blocks[bi].first_var; };
+  // Per block: its first variable, and which of its entries are free.
+  std::vector<int> first(nblocks);
+  std::vector<uint32_t> free_mask(nblocks, 0);
+  for (int i = 0; i < nblocks; ++i) {
+    first[i] = blocks[i].first_var;
+    for (int e = 0; e < blocks[i].size; ++e) {
+      if (!std::binary_search(blocks[i].fixed.begin(), blocks[i].fixed.end(), e)) free_mask[i] |= 1u << e;
+    }
+  }
+  auto fv = [&](int bi) { return first[bi]; };
   // J'J's lower triangle, block by block: per block B, the later blocks
   // that share a residual with it (compressed: later[after[B] ..]).
   layout_.resize(p_.residuals_.size());
@@ -253,6 +267,7 @@ void OwnMinimiser::Analyse() {
   source_.reserve(num_locals);
   stride_.reserve(num_locals);
   std::vector<int> local_block, local_index, rb;
+  std::vector<int> column_start, below_own;
   std::vector<int> start;  // Per pair of the residual's blocks (row block, column block): where the row block's run starts.
   for (size_t i = 0; i < p_.residuals_.size(); ++i) {
     const LeastSquaresProblem::Residual& res = p_.residuals_[i];
@@ -274,7 +289,7 @@ void OwnMinimiser::Analyse() {
       const uint32_t used = depends != nullptr ? depends->UsedEntries(static_cast<int>(k)) : ~0u;
       int free_index = 0;
       for (int e = 0; e < b.size; ++e) {
-        if (!b.fixed.empty() && std::binary_search(b.fixed.begin(), b.fixed.end(), e)) continue;
+        if (!(free_mask[bi] >> e & 1u)) continue;
         if (used >> e & 1u) {
           vars_.push_back(b.first_var + free_index);
           local_block.push_back(which);
@@ -298,17 +313,23 @@ void OwnMinimiser::Analyse() {
     l.locals = static_cast<int>(vars_.size()) - l.local_offset;
     l.pair_offset = static_cast<int>(pairs_.size());
     const int* v = vars_.data() + l.local_offset;
+    // Per local column: where its column of H starts, and (for rows of other
+    // blocks) where those rows start in it, after its own block's.
+    column_start.resize(l.locals);
+    below_own.resize(l.locals);
+    for (int c = 0; c < l.locals; ++c) {
+      column_start[c] = out[v[c]];
+      below_own[c] = out[v[c]] + fv(rb[local_block[c]]) + free_[rb[local_block[c]]] - v[c];
+    }
+    pairs_.resize(pairs_.size() + static_cast<size_t>(l.locals) * (l.locals + 1) / 2);
+    int* pair = pairs_.data() + l.pair_offset;
     for (int a = 0; a < l.locals; ++a) {
       for (int c = 0; c <= a; ++c) {
         int row = a, col = c;  // Row variable >= column variable.
         if (v[row] < v[col]) std::swap(row, col);
         const int x = local_block[row], y = local_block[col];
-        if (x == y) {
-          pairs_.push_back(out[v[col]] + (v[row] - v[col]));
-        } else {
-          const int own = fv(rb[y]) + free_[rb[y]] - v[col];  // Rows of the column's own block.
-          pairs_.push_back(out[v[col]] + own + start[x * nb + y] + local_index[row]);
-        }
+        *pair++ = x == y ? column_start[col] + (v[row] - v[col])
+                         : below_own[col] + start[x * nb + y] + local_index[row];
       }
     }
   }

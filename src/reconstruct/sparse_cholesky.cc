@@ -211,9 +211,16 @@ void SupernodalCholesky::Backward(int s, double* b) const {
   const double* p = panel_.get() + panel_start_[s];
   for (int c = w - 1; c >= 0; --c) {
     const double* col = p + static_cast<long long>(c) * m;
-    double sum = b[f + c];
-    for (int i = c + 1; i < m; ++i) sum -= col[i] * b[rs[i]];
-    b[f + c] = sum / col[c];
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    int i = c + 1;
+    for (; i + 4 <= m; i += 4) {
+      s0 += col[i] * b[rs[i]];
+      s1 += col[i + 1] * b[rs[i + 1]];
+      s2 += col[i + 2] * b[rs[i + 2]];
+      s3 += col[i + 3] * b[rs[i + 3]];
+    }
+    for (; i < m; ++i) s0 += col[i] * b[rs[i]];
+    b[f + c] = (b[f + c] - ((s0 + s1) + (s2 + s3))) / col[c];
   }
 }
 
