@@ -1,9 +1,12 @@
 #include "solve_options.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <thread>
 
+#include "gaitlift/core/heap.h"
 #include "gaitlift/core/text.h"
 #include "gaitlift/io/swap_repair.h"
 #include "gaitlift/io/track_importers.h"
@@ -145,6 +148,12 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   a.options.normalise = a.normalise;
   a.options.num_threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   GAITLIFT_RETURN_IF_ERROR(a.options.Validate());
+  {
+    // A large input's working set from the heap, in huge pages (heap.h).
+    std::error_code size_error;
+    const std::uintmax_t input_bytes = std::filesystem::file_size(a.tracks, size_error);
+    if (!size_error) ConfigureHeapForInput(static_cast<std::size_t>(input_bytes));
+  }
   GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera));
   std::vector<std::string> warnings;
   GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, LoadTracks(a.tracks, a.format, a.keypoints, a.joint_map, a.fps,

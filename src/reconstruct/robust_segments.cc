@@ -57,19 +57,12 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   if (segs.size() == 1) {
     return SolveRobustSegment(in, options, report);
   }
-  std::vector<Tracks2d> sub_tracks(segs.size());
-  std::vector<SolverInput> sub_in(segs.size());
-  // Each segment gets its own slice of the pixels (a copy of `in` with all
-  // of them would make memory quadratic in the length: assign keeps capacity).
+  // Each segment gets its own slice of the pixels, made by the worker that
+  // solves it and freed after (slices of all of them at once would hold the
+  // tracks twice over: 800 MB at 1M frames). A copy of `in` with all the
+  // pixels would make memory quadratic in the length: assign keeps capacity.
   SolverInput base = in;
   std::vector<std::array<Eigen::Vector2d, kNumJoints>>().swap(base.pixels);
-  for (size_t k = 0; k < segs.size(); ++k) {
-    const Segment& g = segs[k];
-    sub_tracks[k] = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
-    sub_in[k] = base;
-    sub_in[k].tracks = &sub_tracks[k];
-    sub_in[k].pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
-  }
   std::vector<StatusOr<JointTrajectories3d>> results(segs.size(), Status(Internal("segment not solved")));
   std::vector<ReconstructionReport> reports(segs.size());
   std::atomic<size_t> next{0};
@@ -77,7 +70,12 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   std::mutex progress_mutex;
   auto work = [&] {
     for (size_t k = next++; k < segs.size(); k = next++) {
-      results[k] = SolveRobustSegment(sub_in[k], options, &reports[k]);
+      const Segment& g = segs[k];
+      const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
+      SolverInput sub_in = base;
+      sub_in.tracks = &sub_tracks;
+      sub_in.pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
+      results[k] = SolveRobustSegment(sub_in, options, &reports[k]);
       if (progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         progress(++done, segs.size());

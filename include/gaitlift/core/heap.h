@@ -28,4 +28,14 @@ bool AdviseHugePagesForThreadHeap(std::size_t bytes);
 // the solver benchmark call it; a program using the library may.
 void ConfigureHeapForSolver();
 
+// For inputs whose working set outgrows that: with a tracks file of
+// `input_bytes`, buffers up to 1.5 GiB come from the heap and are kept
+// there, and 8x the file (the working set measured: 9.5x at 100k frames,
+// 7.9x at 1M; at most 8 GiB) is advised into huge pages. A 1M-frame
+// convert's input text, tracks and BVH are each 300-650 MB: mmap'd apart,
+// they faulted 4 KiB at a time (~700,000 faults) and each new buffer was
+// faulted afresh. Does nothing below 240 MiB; call it before the solver's
+// threads start.
+void ConfigureHeapForInput(std::size_t input_bytes);
+
 }  // namespace gaitlift

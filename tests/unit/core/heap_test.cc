@@ -80,6 +80,24 @@ TEST(Heap, WorkerThreadArenaToo) {
   worker.join();
 }
 
+// A buffer of a large input (the 1M-frame convert's input text, tracks,
+// BVH: 300-650 MB each) is beyond the solver's 256 MiB heap limit: without
+// ConfigureHeapForInput it is mmap'd on its own, in 4 KiB pages (where the
+// kernel's THP mode is "madvise", as on the CI machine).
+TEST(Heap, LargeInputBuffersComeFromTheAdvisedHeap) {
+  const std::string mode = ThpMode();
+  if (mode != "always" && mode != "madvise") GTEST_SKIP() << "the kernel offers no transparent huge pages";
+  if (!GlibcMalloc()) GTEST_SKIP() << "not glibc's malloc (a sanitizer build)";
+  ConfigureHeapForSolver();
+  ConfigureHeapForInput(100u << 20);  // 800 MiB advised.
+  const size_t bytes = 400u << 20;
+  auto* p = static_cast<char*>(std::malloc(bytes));
+  ASSERT_NE(p, nullptr);
+  std::memset(p, 1, bytes);
+  EXPECT_GE(HugeKbAt(p + bytes / 2), 300 << 10) << "a 400 MiB block after ConfigureHeapForInput is not in huge pages";
+  std::free(p);
+}
+
 TEST(Heap, TooSmallARequestIsRefused) { EXPECT_FALSE(AdviseHugePagesForThreadHeap(1u << 20)); }
 
 }  // namespace
