@@ -1,5 +1,8 @@
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <thread>
+#include <vector>
 
 #include "gaitlift/anim/rotation.h"
 #include "gaitlift/core/text.h"
@@ -14,6 +17,7 @@ Status BvhExportOptions::Validate() const {
   }
   if (!(units_per_metre > 0) || !std::isfinite(units_per_metre)) return InvalidArgument("BVH units must be > 0");
   if (decimals < 3 || decimals > 12) return InvalidArgument("BVH decimals must be 3..12");
+  if (threads < 1) return InvalidArgument("BVH writer threads must be >= 1");
   return Status::Ok();
 }
 
@@ -73,18 +77,48 @@ StatusOr<std::string> FormatBvh(const anim::Skeleton& sk, const anim::AnimationC
   };
   visit(0);
   out += "MOTION\nFrames: " + std::to_string(clip.num_frames()) + "\nFrame Time: " + FormatFixed(clip.frame_time_s, 10) + "\n";
-  std::vector<Eigen::Vector3d> previous(sk.joints.size(), Eigen::Vector3d::Zero());
-  out.reserve(out.size() + clip.num_frames() * (3 + 3 * dfs.size()) * static_cast<size_t>(dec + 5));
-  for (size_t f = 0; f < clip.num_frames(); ++f) {
-    // The root's OFFSET is written as 0: its rest offset goes into the position channels.
-    append3(&out, (clip.root_translation_m[f] + sk.joints[0].rest_offset_m) * u);
+  // Each frame's Euler angles continue the frame before's, so a first pass
+  // runs that chain alone and keeps its state where each part of the rows
+  // begins; the parts are then formatted in parallel, each chain resumed
+  // from its state (the same values: formatting is most of the writer's
+  // time, and a 1M-frame clip is 650 MB of text).
+  const size_t n = clip.num_frames();
+  // Threads only for long clips (a thread costs ~50 us; 1,000 frames format in ~3 ms).
+  const size_t parts = std::clamp<size_t>(n / 1000, 1, static_cast<size_t>(options.threads));
+  using Angles = std::vector<Eigen::Vector3d>;  // Per joint: the last frame's angles.
+  auto advance = [&](size_t f, Angles* previous) {
     for (int j : dfs) {
-      previous[j] = anim::EulerDegFromMatrix(order, clip.local_rotation[f][j].toRotationMatrix(), previous[j]);
-      out += ' ';
-      append3(&out, previous[j]);
+      (*previous)[j] = anim::EulerDegFromMatrix(order, clip.local_rotation[f][j].toRotationMatrix(), (*previous)[j]);
     }
-    out += '\n';
+  };
+  std::vector<Angles> start(parts, Angles(sk.joints.size(), Eigen::Vector3d::Zero()));
+  for (size_t t = 1; t < parts; ++t) {
+    start[t] = start[t - 1];
+    for (size_t f = n * (t - 1) / parts; f < n * t / parts; ++f) advance(f, &start[t]);
   }
+  const size_t row_bytes = (3 + 3 * dfs.size()) * static_cast<size_t>(dec + 5);  // About: values of up to 3 + dec digits.
+  auto format_rows = [&](size_t t, std::string* text) {
+    const size_t begin = n * t / parts, end = n * (t + 1) / parts;
+    text->reserve(text->size() + (end - begin) * row_bytes);
+    Angles previous = start[t];
+    for (size_t f = begin; f < end; ++f) {
+      // The root's OFFSET is written as 0: its rest offset goes into the position channels.
+      append3(text, (clip.root_translation_m[f] + sk.joints[0].rest_offset_m) * u);
+      advance(f, &previous);
+      for (int j : dfs) {
+        *text += ' ';
+        append3(text, previous[j]);
+      }
+      *text += '\n';
+    }
+  };
+  std::vector<std::string> tails(parts - 1);
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < parts; ++t) pool.emplace_back(format_rows, t, &tails[t - 1]);
+  out.reserve(out.size() + n * row_bytes);  // All of it: the other parts are appended.
+  format_rows(0, &out);
+  for (std::thread& th : pool) th.join();
+  for (const std::string& tail : tails) out += tail;
   return out;
 }
 

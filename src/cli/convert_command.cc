@@ -1,4 +1,7 @@
 // gaitlift convert (tracks -> BVH/glTF) and gaitlift retarget (joints -> BVH/glTF).
+#include <algorithm>
+#include <thread>
+
 #include "command_registry.h"
 #include "export_options.h"
 #include "gaitlift/io/tracks_csv.h"
@@ -23,6 +26,7 @@ Command AddConvertCommand(CLI::App& app) {
             GAITLIFT_RETURN_IF_ERROR(CheckExportPaths(args->exports, {args->solve.tracks, args->solve.camera}));
             reconstruct::ReconstructionReport report;
             GAITLIFT_ASSIGN_OR_RETURN(JointTrajectories3d joints, RunSolve(args->solve, out, err, &report));
+            args->exports.threads = args->solve.options.num_threads;
             GAITLIFT_ASSIGN_OR_RETURN(std::vector<PendingFile> files,
                                       BuildExports(joints, args->exports, out, args->solve.quiet));
             GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(files));
@@ -52,6 +56,7 @@ Command AddRetargetCommand(CLI::App& app) {
             std::vector<std::string> warnings;
             GAITLIFT_ASSIGN_OR_RETURN(JointTrajectories3d joints, io::ReadJointsCsv(args->joints, &warnings));
             for (const std::string& w : warnings) err << "warning: " << w << "\n";
+            args->exports.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
             auto files = BuildExports(joints, args->exports, out, args->quiet);
             if (!files.ok()) return files.status().WithPrefix(args->joints);
             GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(*files));

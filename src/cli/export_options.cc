@@ -63,8 +63,9 @@ StatusOr<std::vector<PendingFile>> Write(const anim::Skeleton& skeleton, const a
       exporters::BvhExportOptions bo;
       bo.units_per_metre = a.bvh_units == "cm" ? 100.0 : 1.0;
       bo.rotation_order = a.bvh_order;
+      bo.threads = a.threads;
       GAITLIFT_ASSIGN_OR_RETURN(std::string text, exporters::FormatBvh(skeleton, clip, bo));
-      files.push_back({o, text});
+      files.push_back({o, std::move(text)});
     } else {
       exporters::GltfExportOptions go;
       go.mannequin = !a.no_mesh;

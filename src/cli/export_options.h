@@ -20,6 +20,7 @@ struct ExportArgs {
   std::string bvh_order = "ZXY";
   bool arm_swing = false;
   bool no_mesh = false;
+  int threads = 1;  // For formatting (convert passes the solver's --threads).
 };
 
 void AddExportOptions(CLI::App* sub, ExportArgs* args);

@@ -17,6 +17,7 @@ struct BvhExportOptions {
   std::string rotation_order = "ZXY";
   double units_per_metre = 1.0;  // 1 = metres (Blender's default scale), 100 = centimetres.
   int decimals = 6;              // Digits after the point for every value.
+  int threads = 1;               // Threads formatting the motion rows; the text does not depend on it.
   Status Validate() const;
 };
 

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <map>
+#include <sstream>
 
 #include "gaitlift/exporters/bvh_document.h"
 #include "gaitlift/exporters/bvh_exporter.h"
@@ -97,6 +98,54 @@ TEST(BvhExport, FollowsTheImporterRules) {
   EXPECT_EQ(text->find(",", text->find("MOTION")), std::string::npos);
   auto again = exporters::FormatBvh(fx.avatar.skeleton, fx.clip, o);
   EXPECT_EQ(*text, *again);
+}
+
+// The motion rows are formatted in parallel parts, each resuming the Euler
+// angles' frame-to-frame continuity where the part before ends: a walk
+// turning twice round (the heading passes +-180 degrees, where continuity
+// decides the angles written) gives the same text on any number of threads.
+TEST(BvhExport, TheTextDoesNotDependOnTheThreads) {
+  const Fixture fx = Make();
+  anim::AnimationClip clip = fx.clip;
+  const size_t n0 = fx.clip.num_frames();
+  clip.root_translation_m.clear();
+  clip.local_rotation.clear();
+  for (int copy = 0; copy < 12; ++copy) {
+    for (size_t f = 0; f < n0; ++f) {
+      clip.root_translation_m.push_back(fx.clip.root_translation_m[f]);
+      clip.local_rotation.push_back(fx.clip.local_rotation[f]);
+    }
+  }
+  const size_t n = clip.num_frames();
+  ASSERT_GE(n, 3000u);
+  for (size_t f = 0; f < n; ++f) {
+    const double turn = 4.0 * M_PI * static_cast<double>(f) / static_cast<double>(n);
+    clip.local_rotation[f][0] = Eigen::Quaterniond(Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitY())) * clip.local_rotation[f][0];
+  }
+  for (const char* order : {"ZXY", "XYZ"}) {
+    exporters::BvhExportOptions o;
+    o.rotation_order = order;
+    auto one = exporters::FormatBvh(fx.avatar.skeleton, clip, o);
+    ASSERT_TRUE(one.ok());
+    if (std::string(order) == "ZXY") {
+      // Continuity: the root's heading (its Yrotation, the sixth value) has
+      // run past 360 degrees by the last frame instead of wrapping.
+      const size_t last = one->rfind('\n', one->size() - 2) + 1;
+      std::istringstream row(one->substr(last));
+      double v[6];
+      for (double& x : v) row >> x;
+      EXPECT_GT(std::abs(v[5]), 360.0) << one->substr(last, 80);
+    }
+    for (int threads : {2, 3}) {
+      o.threads = threads;
+      auto parts = exporters::FormatBvh(fx.avatar.skeleton, clip, o);
+      ASSERT_TRUE(parts.ok());
+      EXPECT_TRUE(*parts == *one) << order << " on " << threads << " threads";
+    }
+  }
+  exporters::BvhExportOptions bad;
+  bad.threads = 0;
+  EXPECT_FALSE(exporters::FormatBvh(fx.avatar.skeleton, clip, bad).ok());
 }
 
 TEST(GltfExport, ReadsBackWithTheSameWorldPositions) {
