@@ -63,7 +63,9 @@ void ConfigureHeapForInput(std::size_t input_bytes) {
   constexpr std::size_t kMaxBytes = 8192 * kMiB, kChunk = 1024 * kMiB;
   const std::size_t want = std::min(input_bytes, kMaxBytes / 8) * 8;
   if (want <= kSolverHeapBytes) return;
-#if defined(__linux__) && defined(__GLIBC__) && defined(MADV_HUGEPAGE)
+  // Not under AddressSanitizer: its allocator is not glibc's, and it would
+  // poison and quarantine the gigabytes allocated here.
+#if defined(__linux__) && defined(__GLIBC__) && defined(MADV_HUGEPAGE) && !defined(__SANITIZE_ADDRESS__)
   // Blocks below 1.5 GiB from the heap; -1: never trimmed, so the freed
   // span stays (mallopt takes an int, hence chunks of 1 GiB).
   mallopt(M_MMAP_THRESHOLD, static_cast<int>(1536 * kMiB));
