@@ -1,7 +1,4 @@
 // gaitlift convert (tracks -> BVH/glTF) and gaitlift retarget (joints -> BVH/glTF).
-#include <algorithm>
-#include <thread>
-
 #include "command_registry.h"
 #include "export_options.h"
 #include "gaitlift/io/tracks_csv.h"
@@ -56,7 +53,7 @@ Command AddRetargetCommand(CLI::App& app) {
             std::vector<std::string> warnings;
             GAITLIFT_ASSIGN_OR_RETURN(JointTrajectories3d joints, io::ReadJointsCsv(args->joints, &warnings));
             for (const std::string& w : warnings) err << "warning: " << w << "\n";
-            args->exports.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+            args->exports.threads = CoreCount();
             auto files = BuildExports(joints, args->exports, out, args->quiet);
             if (!files.ok()) return files.status().WithPrefix(args->joints);
             GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(*files));

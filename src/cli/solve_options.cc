@@ -86,7 +86,7 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->check(CLI::IsMember({"own", "ceres"}))
       ->capture_default_str();
   sub->add_option("--threads", a->threads,
-                  "Threads for the segments of long sequences (0: one per core); the output never depends on it")
+                  "Threads for the segments of long sequences and for writing the BVH (0: one per core); the output never depends on it")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   sub->add_option("--seed", a->options.seed, "Seed of the GA")->capture_default_str();
@@ -135,6 +135,8 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str()->group(adv);
 }
 
+int CoreCount() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
 StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ostream& err,
                                        reconstruct::ReconstructionReport* report) {
   a.options.solver = a.solver == "ga" ? reconstruct::SolverKind::kGa : reconstruct::SolverKind::kRobust;
@@ -146,7 +148,7 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   }
   if (a.height_m != 0) a.options.height_m = a.height_m;
   a.options.normalise = a.normalise;
-  a.options.num_threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  a.options.num_threads = a.threads > 0 ? a.threads : CoreCount();
   GAITLIFT_RETURN_IF_ERROR(a.options.Validate());
   {
     // A large input's working set from the heap, in huge pages (heap.h).

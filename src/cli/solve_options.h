@@ -26,6 +26,8 @@ struct SolveArgs {
 };
 
 void AddSolveOptions(CLI::App* sub, SolveArgs* args);
+// Threads for "0: one per core" (at least 1).
+int CoreCount();
 
 // Reads tracks and camera, solves, prints the summary; returns the joints.
 StatusOr<JointTrajectories3d> RunSolve(SolveArgs& args, std::ostream& out, std::ostream& err,

@@ -34,8 +34,8 @@ void ConfigureHeapForSolver();
 // 7.9x at 1M; at most 8 GiB) is advised into huge pages. A 1M-frame
 // convert's input text, tracks and BVH are each 300-650 MB: mmap'd apart,
 // they faulted 4 KiB at a time (~700,000 faults) and each new buffer was
-// faulted afresh. Does nothing below 240 MiB; call it before the solver's
-// threads start.
+// faulted afresh. Does nothing for files under 30 MB (whose 8x is within
+// the solver's 240 MiB); call it before the solver's threads start.
 void ConfigureHeapForInput(std::size_t input_bytes);
 
 }  // namespace gaitlift
