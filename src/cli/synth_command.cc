@@ -20,6 +20,8 @@ struct SynthArgs {
   std::string mocap, camera = "paper", output, truth, camera_out, units, video;
   synth::SynthOptions options;
   synth::CameraPlacement placement;
+  synth::PathOptions path;
+  std::string path_name = "as-recorded";
   bool keep_first_frame = false;
   bool quiet = false;
 };
@@ -32,6 +34,11 @@ std::string DefaultCameraOut(const std::string& tracks) {
 StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   GAITLIFT_RETURN_IF_ERROR(a.options.Validate());
   GAITLIFT_RETURN_IF_ERROR(a.placement.Validate());
+  synth::PathOptions path = a.path;
+  const std::string path_name = ToLower(a.path_name);
+  if (path_name == "circle") path.kind = synth::PathOptions::Kind::kCircle;
+  else if (path_name != "as-recorded") return InvalidArgument("--path: '" + a.path_name + "' is not as-recorded or circle");
+  GAITLIFT_RETURN_IF_ERROR(path.Validate());
   synth::MocapOptions mo;
   mo.keep_first_frame = a.keep_first_frame;
   if (!a.units.empty()) {
@@ -46,14 +53,17 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera));
   GAITLIFT_ASSIGN_OR_RETURN(bvh::Document doc, bvh::ReadBvh(a.mocap));
   synth::MocapReport mocap_report;
-  auto truth = synth::MocapToJoints(doc, mo, &mocap_report);
-  if (!truth.ok()) return truth.status().WithPrefix(a.mocap);
+  auto recorded = synth::MocapToJoints(doc, mo, &mocap_report);
+  if (!recorded.ok()) return recorded.status().WithPrefix(a.mocap);
+  synth::WalkGeometry walk;
+  const JointTrajectories3d laid = synth::LayOnPath(*recorded, path, &walk);
+  const JointTrajectories3d* truth = &laid;
 
   std::vector<PendingFile> files;
   const bool placed = !cam.has_extrinsics;
   std::string cam_path;
   if (placed) {
-    cam = synth::PlaceLevelCamera(cam, *truth, a.placement);
+    cam = synth::PlaceCamera(cam, walk, a.placement);
     cam_path = a.camera_out.empty() ? DefaultCameraOut(a.output) : a.camera_out;
     GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(cam_path, {a.mocap, a.camera, a.output}, "camera output"));
     GAITLIFT_ASSIGN_OR_RETURN(std::string yaml,
@@ -81,13 +91,18 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   for (const std::string& n : mocap_report.notes) out << "  " << n << "\n";
   if (placed) {
     const Eigen::Vector3d c = cam.CentreInWorld();
-    out << "  camera: level, " << FormatFixed(a.placement.distance_m, 2) << " m from the middle of the walk, yaw "
+    if (path.kind == synth::PathOptions::Kind::kCircle) {
+      out << "  path: a circle of radius " << FormatFixed(path.radius_m, 2) << " m (positive turns left)\n";
+    }
+    out << "  camera: " << (a.placement.pitch_deg == 0 ? std::string("level") : "pitched " + FormatFixed(a.placement.pitch_deg, 1) + " deg down")
+        << ", " << FormatFixed(a.placement.distance_m, 2) << " m from the middle of the walk, yaw "
         << FormatFixed(a.placement.yaw_deg, 1) << " deg to the walking direction, centre (" << FormatFixed(c.x(), 3)
         << ", " << FormatFixed(c.y(), 3) << ", " << FormatFixed(c.z(), 3) << ") m; written to " << cam_path
         << "\n";
   }
   out << "  points: " << report.observations << " observed, " << report.offscreen << " outside the image, "
-      << report.dropped << " dropped, " << report.outliers << " mistracked; noise "
+      << report.dropped << " dropped, " << report.outliers << " mistracked, " << report.swapped_frames
+      << " frames with swapped lower legs; noise "
       << FormatFixed(a.options.noise_px, 2) << " px, seed " << a.options.seed << "\n";
   out << "  wrote " << a.output << (a.truth.empty() ? "" : " and " + a.truth) << (a.video.empty() ? "" : " and " + a.video)
       << "\n";
@@ -126,7 +141,35 @@ Command AddSynthCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--yaw", args->placement.yaw_deg, "Placed camera: degrees between view and walking direction (90 = side)")
       ->capture_default_str();
-  sub->add_option("--camera-height", args->placement.camera_height_m, "Placed camera: height above the floor, metres")
+  sub->add_option("--cam-height,--camera-height", args->placement.camera_height_m,
+                  "Placed camera: height of the optical centre above the floor, metres")
+      ->capture_default_str();
+  sub->add_option("--pitch", args->placement.pitch_deg, "Placed camera: degrees the optical axis is tilted down (negative: up)")
+      ->capture_default_str();
+  sub->add_option("--path", args->path_name,
+                  "Lay the walk on a path first: as-recorded, or circle (each frame turned about the vertical by\n"
+                  "its arc angle, so the recorded gait follows a circle; the camera's middle is its centre)")
+      ->capture_default_str();
+  sub->add_option("--radius", args->path.radius_m, "--path circle: radius in metres (negative turns right)")
+      ->capture_default_str();
+  sub->add_option("--hip-width", args->path.hip_width_m,
+                  "Move the legs along the pelvis axis so the hip joints are this far apart (m; 0 = as recorded):\n"
+                  "other skeletons and trackers put \"the hip\" elsewhere")
+      ->capture_default_str();
+  sub->add_option("--leg-splay", args->path.leg_splay_deg,
+                  "Turn each leg outwards about the vertical through its hip by this many degrees (a hip's\n"
+                  "external rotation; the leg planes then splay from the pelvis's heading)")
+      ->capture_default_str();
+  sub->add_option("--detector-bias", args->options.detector_bias,
+                  "Real-detector model: each kind of joint's centre offset in the body's frame by this fraction\n"
+                  "of the leg length (1 sigma per axis, mirrored between the legs), e.g. 0.03")
+      ->capture_default_str();
+  sub->add_option("--detector-jitter-px", args->options.detector_jitter_px,
+                  "Real-detector model: jitter correlated over ~0.1 s, pixels (1 sigma)")
+      ->capture_default_str();
+  sub->add_option("--swap-rate", args->options.swap_rate,
+                  "Real-detector model: probability that a crossing of the ankles in the image swaps the lower\n"
+                  "legs' labels (until a later crossing swaps them back)")
       ->capture_default_str();
   sub->add_option("--units", args->units, "BVH units: m, cm, inch, cmu or metres per unit (default: guessed)");
   sub->add_flag("--keep-first-frame", args->keep_first_frame, "Never drop a T-pose first frame");

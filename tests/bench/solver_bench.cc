@@ -44,7 +44,7 @@ const Input& Walk(size_t frames) {
   }
   Input in;
   synth::CameraPlacement place;
-  in.camera = synth::PlaceLevelCamera(camera::PaperCamera(), truth, place);
+  in.camera = synth::PlaceCamera(camera::PaperCamera(), truth, place);
   synth::SynthOptions so;
   so.noise_px = 1.0;
   so.keep_offscreen = true;

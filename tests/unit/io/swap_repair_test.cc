@@ -28,7 +28,7 @@ Tracks2d Synth(const std::string& clip, double yaw_deg, double noise_px, double 
   EXPECT_TRUE(truth.ok());
   synth::CameraPlacement place;
   place.yaw_deg = yaw_deg;
-  const camera::CameraModel cam = synth::PlaceLevelCamera(camera::PaperCamera(), *truth, place);
+  const camera::CameraModel cam = synth::PlaceCamera(camera::PaperCamera(), *truth, place);
   synth::SynthOptions so;
   so.noise_px = noise_px;
   so.dropout = dropout;

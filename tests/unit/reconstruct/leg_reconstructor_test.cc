@@ -39,7 +39,7 @@ Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double
   s.truth = *synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
   synth::CameraPlacement place;
   place.yaw_deg = yaw_deg;
-  s.camera = synth::PlaceLevelCamera(camera::PaperCamera(), s.truth, place);
+  s.camera = synth::PlaceCamera(camera::PaperCamera(), s.truth, place);
   synth::SynthOptions so;
   so.noise_px = noise_px;
   so.seed = 11;

@@ -178,7 +178,7 @@ TEST_P(SynthClip, ZeroNoiseTracksReprojectTheTruthWithin1e6px) {
   for (double yaw : {90.0, 60.0}) {
     CameraPlacement place;
     place.yaw_deg = yaw;
-    const camera::CameraModel cam = PlaceLevelCamera(intr, *truth, place);
+    const camera::CameraModel cam = PlaceCamera(intr, *truth, place);
     SynthReport sr;
     auto tracks = SynthesiseTracks(*truth, cam, SynthOptions(), &sr);
     ASSERT_TRUE(tracks.ok()) << tracks.status().message();
@@ -225,7 +225,7 @@ TEST(Synth, NoiseIsSeededAndHasTheAskedSpread) {
   MocapReport report;
   auto truth = MocapToJoints(*doc, MocapOptions(), &report);
   ASSERT_TRUE(truth.ok());
-  const camera::CameraModel cam = PlaceLevelCamera(camera::PaperCamera(), *truth, CameraPlacement());
+  const camera::CameraModel cam = PlaceCamera(camera::PaperCamera(), *truth, CameraPlacement());
   SynthOptions clean, noisy;
   noisy.noise_px = 2.0;
   noisy.seed = 42;
@@ -250,6 +250,158 @@ TEST(Synth, NoiseIsSeededAndHasTheAskedSpread) {
   SynthReport rd;
   ASSERT_TRUE(SynthesiseTracks(*truth, cam, drop, &rd).ok());
   EXPECT_NEAR(static_cast<double>(rd.dropped) / static_cast<double>(r0.observations), 0.1, 0.02);
+}
+
+}  // namespace
+}  // namespace gaitlift::synth
+
+namespace gaitlift::synth {
+namespace {
+
+JointTrajectories3d Walk() {
+  auto doc = bvh::ReadBvh(MocapPath("cmu_ccrig_002_01.bvh"));
+  EXPECT_TRUE(doc.ok());
+  MocapReport report;
+  auto truth = MocapToJoints(*doc, MocapOptions(), &report);
+  EXPECT_TRUE(truth.ok());
+  return *truth;
+}
+
+double Length(const JointTrajectories3d& t, size_t f, Joint a, Joint b) { return (t.at(f, a) - t.at(f, b)).norm(); }
+
+void ExpectSameLimbs(const JointTrajectories3d& a, const JointTrajectories3d& b) {
+  for (size_t f = 0; f < a.num_frames(); ++f) {
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const LegJoints lj = LegOf(side);
+      EXPECT_NEAR(Length(a, f, lj.hip, lj.knee), Length(b, f, lj.hip, lj.knee), 1e-9);
+      EXPECT_NEAR(Length(a, f, lj.knee, lj.ankle), Length(b, f, lj.knee, lj.ankle), 1e-9);
+      EXPECT_NEAR(Length(a, f, lj.ankle, lj.toe), Length(b, f, lj.ankle, lj.toe), 1e-9);
+    }
+  }
+}
+
+TEST(SynthPath, CircleKeepsEachFrameRigidAndFollowsTheRadius) {
+  const JointTrajectories3d walk = Walk();
+  for (double radius : {1.5, -2.0}) {
+    PathOptions path;
+    path.kind = PathOptions::Kind::kCircle;
+    path.radius_m = radius;
+    WalkGeometry g;
+    const JointTrajectories3d loop = LayOnPath(walk, path, &g);
+    ExpectSameLimbs(walk, loop);
+    const Eigen::Vector3d d = WalkingDirection(walk);
+    const Eigen::Vector3d start = walk.at(0, Joint::kMidHip);
+    for (size_t f = 0; f < walk.num_frames(); ++f) {
+      // The frame's heights stay; its mid-hip keeps its offset across the
+      // recorded line, now measured from the circle.
+      EXPECT_NEAR(loop.at(f, Joint::kLAnkle).y(), walk.at(f, Joint::kLAnkle).y(), 1e-12);
+      Eigen::Vector3d off = walk.at(f, Joint::kMidHip) - start;
+      const double lateral = off.dot(Eigen::Vector3d::UnitY().cross(d));
+      Eigen::Vector3d from_centre = loop.at(f, Joint::kMidHip) - g.middle_m;
+      from_centre.y() = 0;
+      EXPECT_NEAR(from_centre.norm(), std::abs(radius - lateral), 1e-9);
+    }
+    // The walk turns by distance / radius: the pelvis's facing at the end.
+    const size_t n = walk.num_frames() - 1;
+    const double s = (walk.at(n, Joint::kMidHip) - start).dot(d);
+    auto facing = [](const JointTrajectories3d& t, size_t f) {
+      const Eigen::Vector3d left = t.at(f, Joint::kLHip) - t.at(f, Joint::kRHip);
+      return std::atan2(left.x(), left.z());
+    };
+    const double turned = std::remainder((facing(loop, n) - facing(loop, 0)) - (facing(walk, n) - facing(walk, 0)), 2 * M_PI);
+    EXPECT_NEAR(turned, std::remainder(s / radius, 2 * M_PI), 1e-9) << radius;
+  }
+}
+
+TEST(SynthPath, HipWidthAndSplayKeepTheLimbs) {
+  const JointTrajectories3d walk = Walk();
+  PathOptions path;
+  path.hip_width_m = 0.097;
+  path.leg_splay_deg = 15;
+  const JointTrajectories3d t = LayOnPath(walk, path);
+  ExpectSameLimbs(walk, t);
+  for (size_t f = 0; f < t.num_frames(); ++f) EXPECT_NEAR(Length(t, f, Joint::kLHip, Joint::kRHip), 0.097, 1e-12);
+  // The left thigh turned outwards (to the walker's left) about the vertical.
+  auto yaw = [](const JointTrajectories3d& w, size_t f, Joint a, Joint b) {
+    const Eigen::Vector3d v = w.at(f, b) - w.at(f, a);
+    return std::atan2(v.x(), v.z());
+  };
+  const size_t f = walk.num_frames() / 2;
+  EXPECT_NEAR(std::remainder(yaw(t, f, Joint::kLHip, Joint::kLAnkle) - yaw(walk, f, Joint::kLHip, Joint::kLAnkle), 2 * M_PI),
+              15 * M_PI / 180, 1e-9);
+  EXPECT_NEAR(std::remainder(yaw(t, f, Joint::kRHip, Joint::kRAnkle) - yaw(walk, f, Joint::kRHip, Joint::kRAnkle), 2 * M_PI),
+              -15 * M_PI / 180, 1e-9);
+}
+
+TEST(SynthPath, PitchedCameraLooksDownFromItsHeight) {
+  const JointTrajectories3d walk = Walk();
+  CameraPlacement place;
+  place.camera_height_m = 1.8;
+  place.pitch_deg = 12;
+  const camera::CameraModel cam = PlaceCamera(camera::PaperCamera(), walk, place);
+  EXPECT_NEAR(cam.CentreInWorld().y(), 1.8, 1e-12);
+  const Eigen::Vector3d axis = cam.cam_from_world_rotation.row(2).transpose();
+  EXPECT_NEAR(axis.y(), -std::sin(12 * M_PI / 180), 1e-12);
+  EXPECT_NEAR((cam.cam_from_world_rotation * cam.cam_from_world_rotation.transpose() - Eigen::Matrix3d::Identity()).norm(), 0,
+              1e-12);
+  EXPECT_NEAR(cam.cam_from_world_rotation.determinant(), 1, 1e-12);
+  // The image's x axis stays horizontal (no roll).
+  EXPECT_NEAR(cam.cam_from_world_rotation(0, 1), 0, 1e-12);
+}
+
+TEST(SynthDetector, BiasIsSteadyJitterIsCorrelatedSwapsExchangeTheLowerLegs) {
+  const JointTrajectories3d walk = Walk();
+  const camera::CameraModel cam = PlaceCamera(camera::PaperCamera(), walk, CameraPlacement());
+  SynthOptions clean;
+  clean.keep_offscreen = true;
+  SynthReport r;
+  auto t0 = SynthesiseTracks(walk, cam, clean, &r);
+  ASSERT_TRUE(t0.ok());
+  SynthOptions biased = clean;
+  biased.detector_bias = 0.03;
+  auto tb = SynthesiseTracks(walk, cam, biased, &r);
+  ASSERT_TRUE(tb.ok());
+  // The knee's offset is a body-fixed 3D shift: steady in the image from
+  // frame to frame (it changes only with the pose), and of the asked size.
+  double sum = 0, sum_step = 0;
+  for (size_t f = 1; f < walk.num_frames(); ++f) {
+    const auto off = [&](size_t g) {
+      return Eigen::Vector2d(tb->at(g, Joint::kLKnee).x_px - t0->at(g, Joint::kLKnee).x_px,
+                             tb->at(g, Joint::kLKnee).y_px - t0->at(g, Joint::kLKnee).y_px);
+    };
+    sum += off(f).norm();
+    sum_step += (off(f) - off(f - 1)).norm();
+  }
+  EXPECT_GT(sum / walk.num_frames(), 1.0);
+  EXPECT_LT(sum_step, 0.2 * sum);
+  SynthOptions jitter = clean;
+  jitter.detector_jitter_px = 2.0;
+  auto tj = SynthesiseTracks(walk, cam, jitter, &r);
+  ASSERT_TRUE(tj.ok());
+  double s11 = 0, s01 = 0;
+  for (size_t f = 1; f < walk.num_frames(); ++f) {
+    const double a = tj->at(f, Joint::kRAnkle).x_px - t0->at(f, Joint::kRAnkle).x_px;
+    const double b = tj->at(f - 1, Joint::kRAnkle).x_px - t0->at(f - 1, Joint::kRAnkle).x_px;
+    s11 += a * a;
+    s01 += a * b;
+  }
+  EXPECT_NEAR(std::sqrt(s11 / (walk.num_frames() - 1)), 2.0, 0.8);
+  EXPECT_GT(s01 / s11, 0.6);  // exp(-1/60 / 0.1) = 0.85 at 60 fps.
+  SynthOptions swaps = clean;
+  swaps.swap_rate = 1.0;
+  SynthReport rs;
+  auto ts = SynthesiseTracks(walk, cam, swaps, &rs);
+  ASSERT_TRUE(ts.ok());
+  EXPECT_GT(rs.swapped_frames, 10u);
+  size_t exchanged = 0;
+  for (size_t f = 0; f < walk.num_frames(); ++f) {
+    EXPECT_EQ(ts->at(f, Joint::kLHip).x_px, t0->at(f, Joint::kLHip).x_px);
+    if (ts->at(f, Joint::kLAnkle).x_px == t0->at(f, Joint::kRAnkle).x_px &&
+        ts->at(f, Joint::kRKnee).y_px == t0->at(f, Joint::kLKnee).y_px) {
+      ++exchanged;
+    }
+  }
+  EXPECT_EQ(exchanged, rs.swapped_frames);
 }
 
 }  // namespace

@@ -32,7 +32,7 @@ TEST_P(TrackClip, WithinOnePixelRmsAndIdentitiesRight) {
   ASSERT_TRUE(truth.ok());
   synth::CameraPlacement place;
   place.yaw_deg = yaw;
-  const camera::CameraModel cam = synth::PlaceLevelCamera(camera::PaperCamera(), *truth, place);
+  const camera::CameraModel cam = synth::PlaceCamera(camera::PaperCamera(), *truth, place);
   const std::string video = Temp("track").string() + ".avi";
   ASSERT_TRUE(RenderMarkerVideo(video, cam, *truth, MarkerStyle()).ok());
   MarkerTrackReport report;
