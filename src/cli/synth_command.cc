@@ -37,7 +37,10 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   synth::PathOptions path = a.path;
   const std::string path_name = ToLower(a.path_name);
   if (path_name == "circle") path.kind = synth::PathOptions::Kind::kCircle;
-  else if (path_name != "as-recorded") return InvalidArgument("--path: '" + a.path_name + "' is not as-recorded or circle");
+  else if (path_name == "circle-planted") path.kind = synth::PathOptions::Kind::kCirclePlanted;
+  else if (path_name != "as-recorded") {
+    return InvalidArgument("--path: '" + a.path_name + "' is not as-recorded, circle or circle-planted");
+  }
   GAITLIFT_RETURN_IF_ERROR(path.Validate());
   synth::MocapOptions mo;
   mo.keep_first_frame = a.keep_first_frame;
@@ -91,7 +94,7 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   for (const std::string& n : mocap_report.notes) out << "  " << n << "\n";
   if (placed) {
     const Eigen::Vector3d c = cam.CentreInWorld();
-    if (path.kind == synth::PathOptions::Kind::kCircle) {
+    if (path.kind != synth::PathOptions::Kind::kAsRecorded) {
       out << "  path: a circle of radius " << FormatFixed(path.radius_m, 2) << " m (positive turns left)\n";
     }
     out << "  camera: " << (a.placement.pitch_deg == 0 ? std::string("level") : "pitched " + FormatFixed(a.placement.pitch_deg, 1) + " deg down")
@@ -147,8 +150,10 @@ Command AddSynthCommand(CLI::App& app) {
   sub->add_option("--pitch", args->placement.pitch_deg, "Placed camera: degrees the optical axis is tilted down (negative: up)")
       ->capture_default_str();
   sub->add_option("--path", args->path_name,
-                  "Lay the walk on a path first: as-recorded, or circle (each frame turned about the vertical by\n"
-                  "its arc angle, so the recorded gait follows a circle; the camera's middle is its centre)")
+                  "Lay the walk on a path first: as-recorded; circle (each frame turned about the vertical by its\n"
+                  "arc angle, so the recorded gait follows a circle; the camera's middle is its centre); or\n"
+                  "circle-planted (each joint turned by its own arc angle, limbs then made rigid again: planted\n"
+                  "feet stay planted and the legs turn against the pelvis, as walking round a bend)")
       ->capture_default_str();
   sub->add_option("--radius", args->path.radius_m, "--path circle: radius in metres (negative turns right)")
       ->capture_default_str();
@@ -156,6 +161,11 @@ Command AddSynthCommand(CLI::App& app) {
                   "Move the legs along the pelvis axis so the hip joints are this far apart (m; 0 = as recorded):\n"
                   "other skeletons and trackers put \"the hip\" elsewhere")
       ->capture_default_str();
+  sub->add_option("--repeat-to", args->path.repeat_to_frames,
+                  "Loop whole gait cycles of the clip (the stretch whose last pose best matches its first) until\n"
+                  "the walk has this many frames, each repeat carrying on from where the last ended")
+      ->capture_default_str();
+  sub->add_flag("--treadmill", args->path.treadmill, "Walk in place: take the mean travel along the walking direction out");
   sub->add_option("--leg-splay", args->path.leg_splay_deg,
                   "Turn each leg outwards about the vertical through its hip by this many degrees (a hip's\n"
                   "external rotation; the leg planes then splay from the pelvis's heading)")

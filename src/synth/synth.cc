@@ -65,13 +65,14 @@ Status CameraPlacement::Validate() const {
 }
 
 Status PathOptions::Validate() const {
-  if (kind == Kind::kCircle && !(std::abs(radius_m) >= 0.3 && std::isfinite(radius_m))) {
+  if (kind != Kind::kAsRecorded && !(std::abs(radius_m) >= 0.3 && std::isfinite(radius_m))) {
     return InvalidArgument("--radius: must be at least 0.3 m (negative turns right)");
   }
   if (!(hip_width_m == 0 || (hip_width_m >= 0.03 && hip_width_m <= 0.5))) {
     return InvalidArgument("--hip-width: must be between 0.03 and 0.5 m (0 = as recorded)");
   }
   if (!(std::abs(leg_splay_deg) <= 45)) return InvalidArgument("--leg-splay: must be between -45 and 45 degrees");
+  if (repeat_to_frames > 100'000'000) return InvalidArgument("--repeat-to: at most 100,000,000 frames");
   return Status::Ok();
 }
 
@@ -144,10 +145,76 @@ JointTrajectories3d SplayLegs(const JointTrajectories3d& truth, double deg) {
   return out;
 }
 
+// Root-relative leg joints of frame f (hips, knees, ankles).
+std::array<Eigen::Vector3d, 6> Pose(const JointTrajectories3d& t, size_t f) {
+  const Eigen::Vector3d root = t.at(f, Joint::kMidHip);
+  std::array<Eigen::Vector3d, 6> p;
+  int k = 0;
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const LegJoints lj = LegOf(side);
+    for (Joint j : {lj.hip, lj.knee, lj.ankle}) p[k++] = t.at(f, j) - root;
+  }
+  return p;
+}
+
+JointTrajectories3d Repeat(const JointTrajectories3d& t, size_t frames) {
+  const CycleStretch c = FindCycleStretch(t);
+  const size_t length = c.end - c.first;
+  JointTrajectories3d out;
+  out.Resize(frames);
+  out.has_joint = t.has_joint;
+  const double dt = t.num_frames() > 1 && std::isfinite(t.times_s[1] - t.times_s[0]) ? t.times_s[1] - t.times_s[0] : 1.0 / 30.0;
+  Eigen::Vector3d travel = t.at(c.end, Joint::kMidHip) - t.at(c.first, Joint::kMidHip);
+  travel.y() = 0.0;
+  for (size_t i = 0; i < frames; ++i) {
+    const size_t k = i / length, src = c.first + i % length;
+    out.frames[i] = static_cast<long long>(i);
+    out.times_s[i] = static_cast<double>(i) * dt;
+    for (int j = 0; j < kNumJoints; ++j) out.positions[i][j] = t.positions[src][j] + static_cast<double>(k) * travel;
+  }
+  return out;
+}
+
+JointTrajectories3d OnTreadmill(const JointTrajectories3d& t) {
+  JointTrajectories3d out = t;
+  const size_t n = t.num_frames();
+  if (n < 2) return out;
+  const Eigen::Vector3d d = WalkingDirection(t);
+  const double along = (t.at(n - 1, Joint::kMidHip) - t.at(0, Joint::kMidHip)).dot(d);
+  for (size_t f = 0; f < n; ++f) {
+    const Eigen::Vector3d shift = along * static_cast<double>(f) / static_cast<double>(n - 1) * d;
+    for (auto& p : out.positions[f]) p -= shift;
+  }
+  return out;
+}
+
 }  // namespace
 
+CycleStretch FindCycleStretch(const JointTrajectories3d& t) {
+  CycleStretch best;
+  const size_t n = t.num_frames();
+  best.end = n > 0 ? n - 1 : 0;
+  best.mismatch_m = INFINITY;
+  if (n < 8) return best;
+  // First frame in the first third, end in the last third: the longest
+  // stretch is what matters, so the ends are searched where it is long.
+  for (size_t a = 0; a < n / 3; ++a) {
+    const auto pa = Pose(t, a);
+    for (size_t b = n - 1; b > n - 1 - n / 3 && b > a + 2; --b) {
+      const auto pb = Pose(t, b);
+      double sum = 0;
+      for (size_t k = 0; k < pa.size(); ++k) sum += (pa[k] - pb[k]).squaredNorm();
+      const double rms = std::sqrt(sum / static_cast<double>(pa.size()));
+      if (rms < best.mismatch_m) best = {a, b, rms};
+    }
+  }
+  return best;
+}
+
 JointTrajectories3d LayOnPath(const JointTrajectories3d& recorded, const PathOptions& path, WalkGeometry* geometry) {
-  JointTrajectories3d truth = path.hip_width_m > 0 ? SetHipWidth(recorded, path.hip_width_m) : recorded;
+  JointTrajectories3d truth = path.repeat_to_frames > 0 ? Repeat(recorded, path.repeat_to_frames) : recorded;
+  if (path.treadmill) truth = OnTreadmill(truth);
+  if (path.hip_width_m > 0) truth = SetHipWidth(truth, path.hip_width_m);
   if (path.leg_splay_deg != 0) truth = SplayLegs(truth, path.leg_splay_deg);
   if (path.kind == PathOptions::Kind::kAsRecorded || truth.num_frames() == 0) {
     if (geometry) *geometry = MeasureWalk(truth);
@@ -175,7 +242,28 @@ JointTrajectories3d LayOnPath(const JointTrajectories3d& recorded, const PathOpt
       const Eigen::Vector3d& p = truth.positions[f][j];
       if (p.array().isNaN().any()) continue;
       const Eigen::Vector3d q = p - reached;
-      out.positions[f][j] = on_path + q.dot(d) * tangent + q.dot(l) * normal + p.y() * up;
+      if (path.kind == PathOptions::Kind::kCircle) {
+        out.positions[f][j] = on_path + q.dot(d) * tangent + q.dot(l) * normal + p.y() * up;
+        continue;
+      }
+      // Planted: the joint's own progress sets its angle.
+      const double sj = (p - start).dot(d), tj = sj / r;
+      const Eigen::Vector3d tangent_j = std::cos(tj) * d + std::sin(tj) * l;
+      const Eigen::Vector3d at_j = centre + r * (std::sin(tj) * d - std::cos(tj) * l);
+      out.positions[f][j] = at_j + (p - start).dot(l) * up.cross(tangent_j) + p.y() * up;
+    }
+    if (path.kind == PathOptions::Kind::kCirclePlanted) {
+      // The limbs their recorded lengths again, from the hip down.
+      for (Side side : {Side::kLeft, Side::kRight}) {
+        const LegJoints lj = LegOf(side);
+        const std::pair<Joint, Joint> links[] = {{lj.hip, lj.knee}, {lj.knee, lj.ankle}, {lj.ankle, lj.toe}, {lj.ankle, lj.heel}};
+        for (const auto& [a, b] : links) {
+          if (!truth.has_joint[JointIndex(a)] || !truth.has_joint[JointIndex(b)]) continue;
+          const Eigen::Vector3d v = out.at(f, b) - out.at(f, a);
+          if (!(v.norm() > 1e-9)) continue;
+          out.at(f, b) = out.at(f, a) + v.normalized() * (truth.at(f, b) - truth.at(f, a)).norm();
+        }
+      }
     }
   }
   if (geometry) {

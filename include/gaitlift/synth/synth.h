@@ -32,11 +32,15 @@ struct SynthOptions {
 
 // The path the mocap walk is laid on before the camera sees it.
 struct PathOptions {
-  enum class Kind { kAsRecorded, kCircle };
+  enum class Kind { kAsRecorded, kCircle, kCirclePlanted };
   Kind kind = Kind::kAsRecorded;
   // Circle: each frame turned rigidly about the vertical by its arc angle
   // (distance walked / radius), so the recorded gait follows a circle of this
-  // radius; positive turns left, negative right.
+  // radius; positive turns left, negative right. Planted: each joint turned
+  // by its own arc angle (the space bent onto the circle), then the limbs
+  // made their lengths again from the hip down: a planted foot stays
+  // planted, and the legs turn against the pelvis through a stance as they
+  // do walking round a bend.
   double radius_m = 1.5;
   // Other skeletons put "the hip" elsewhere: when > 0, each leg is moved
   // rigidly along the pelvis's left-right axis so that the hip joints are
@@ -47,8 +51,23 @@ struct PathOptions {
   // another skeleton's joint axes put it: the leg planes then splay from the
   // pelvis's heading.
   double leg_splay_deg = 0.0;
+  // When > 0: whole gait cycles of the clip (the stretch whose last pose
+  // best matches its first) repeated until the walk is this many frames
+  // long, each repeat carried on from where the last one ended.
+  size_t repeat_to_frames = 0;
+  // Walking in place: the mean travel along the walking direction taken
+  // out (applied after the repeats, before the path).
+  bool treadmill = false;
   Status Validate() const;
 };
+
+// The stretch of whole gait cycles that RepeatCycles loops: frames
+// [first, end) whose pose at `end` best matches the one at `first`.
+struct CycleStretch {
+  size_t first = 0, end = 0;
+  double mismatch_m = 0.0;  // RMS over the leg joints, root-relative.
+};
+CycleStretch FindCycleStretch(const JointTrajectories3d& truth);
 
 // Where a walk is, for placing a camera beside it (world, horizontal).
 struct WalkGeometry {
