@@ -101,7 +101,11 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
                   "The two leg planes' mean tilt (the stance width) about that mean, 1 sigma (Cauchy; "
                   "--prior-tilt-deg / sqrt(2) or more: off)")
       ->capture_default_str()->group(adv);
-  sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg, "Leg plane turn from the heading, 1 sigma")
+  sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg,
+                  "Leg plane turn from the heading plus the leg's splay, each window, 1 sigma")
+      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-splay-deg", a->options.splay_deg,
+                  "Each leg plane's mean turn outwards from the pelvis heading over the sequence, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-pelvis-yaw-deg", a->options.pelvis_yaw_deg, "Pelvis turn from the heading, 1 sigma")
       ->capture_default_str()->group(adv);

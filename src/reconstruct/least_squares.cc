@@ -1,5 +1,7 @@
 #include "least_squares.h"
 
+#include <suitesparse/amd.h>
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -123,6 +125,9 @@ class OwnMinimiser {
     int block_offset = 0;     // Into xs_ and jacs_.
   };
   void Analyse();
+  // The blocks with free entries in AMD's order of the graph of blocks that
+  // share a residual, numbered in `by_key` order; then the held blocks.
+  std::vector<int> MinimumDegreeOrder(const std::vector<int>& by_key) const;
   // The cost at the blocks' current values; with `linearise`, also the
   // robustified Jacobian's J'J into h_ and J'r into g_. Infinity when a
   // cost function fails or gives a non-finite value.
@@ -161,12 +166,55 @@ class OwnMinimiser {
   std::vector<double> r_, jac_, local_;
 };
 
+std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key) const {
+  const std::vector<LeastSquaresProblem::Block>& blocks = p_.blocks_;
+  std::vector<int> node(blocks.size(), -1), block_of;
+  for (int b : by_key) {
+    if (blocks[b].constant || static_cast<int>(blocks[b].fixed.size()) == blocks[b].size) continue;
+    node[b] = static_cast<int>(block_of.size());
+    block_of.push_back(b);
+  }
+  const int n = static_cast<int>(block_of.size());
+  std::vector<std::vector<int>> adjacent(n);
+  for (const auto& r : p_.residuals_) {
+    for (int x : r.blocks) {
+      if (node[x] < 0) continue;
+      for (int y : r.blocks) {
+        if (node[y] >= 0 && y != x) adjacent[node[x]].push_back(node[y]);
+      }
+    }
+  }
+  std::vector<int> ap(n + 1, 0), ai;
+  for (int i = 0; i < n; ++i) {
+    std::sort(adjacent[i].begin(), adjacent[i].end());
+    adjacent[i].erase(std::unique(adjacent[i].begin(), adjacent[i].end()), adjacent[i].end());
+    ai.insert(ai.end(), adjacent[i].begin(), adjacent[i].end());
+    ap[i + 1] = static_cast<int>(ai.size());
+  }
+  std::vector<int> order;
+  std::vector<int> perm(n);
+  double control[AMD_CONTROL], info[AMD_INFO];
+  amd_defaults(control);
+  // AMD postorders its elimination tree, so a block's later neighbours stay
+  // close and the factor's supernodes stay wide.
+  if (n > 0 && amd_order(n, ap.data(), ai.data(), perm.data(), control, info) == AMD_OK) {
+    for (int k : perm) order.push_back(block_of[k]);
+  } else {
+    order = block_of;
+  }
+  for (int b : by_key) {
+    if (node[b] < 0) order.push_back(b);
+  }
+  return order;
+}
+
 void OwnMinimiser::Analyse() {
   std::vector<LeastSquaresProblem::Block>& blocks = p_.blocks_;
   const int nblocks = static_cast<int>(blocks.size());
   std::vector<int> order(nblocks);
   for (int i = 0; i < nblocks; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return blocks[a].key < blocks[b].key; });
+  if (o_.ordering == LeastSquaresProblem::Ordering::kMinimumDegree) order = MinimumDegreeOrder(order);
   free_.assign(nblocks, 0);
   for (int i : order) {
     LeastSquaresProblem::Block& b = blocks[i];
@@ -653,7 +701,10 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
     } else {
       Scatter(x);
       if (dogleg) {
-        radius *= 0.5;
+        // Half the rejected step's length (Nocedal & Wright, Numerical
+        // Optimization, 2nd ed., Alg. 4.1): halving a radius larger than
+        // the step would try the same Gauss-Newton step again.
+        radius = 0.5 * std::min(radius, d2_.cwiseSqrt().cwiseProduct(step).norm());
       } else {
         radius /= decrease;
         decrease *= 2.0;

@@ -39,8 +39,15 @@ class LeastSquaresProblem {
  public:
   enum class Step { kDogleg, kLevenbergMarquardt };
   enum class Minimiser { kOwn, kCeres };
+  // How the own minimiser orders its variables for the factorisation: by
+  // the blocks' ordering keys as they are, or by approximate minimum degree
+  // on the graph of blocks that share a residual (SuiteSparse's AMD, ties
+  // broken by the keys), which keeps the fill of links across a sequence
+  // (a gait cycle apart) low.
+  enum class Ordering { kKeys, kMinimumDegree };
   struct Options {
     Minimiser minimiser = Minimiser::kOwn;
+    Ordering ordering = Ordering::kKeys;
     Step step = Step::kDogleg;
     int max_iterations = 50;
     double function_tolerance = 1e-6;   // Stop when a step changes the cost by less than this fraction.
@@ -77,8 +84,9 @@ class LeastSquaresProblem {
   void SetFixedEntries(double* block, const std::vector<int>& entries);
 
   // Variables are ordered by this key (then by first use) for the sparse
-  // Cholesky factorisation, which takes that order as it is: a sequence
-  // keyed by time keeps J'J banded. Blocks without a key come last.
+  // Cholesky factorisation (Ordering::kKeys takes that order as it is: a
+  // sequence keyed by time keeps J'J banded; kMinimumDegree starts from it).
+  // Blocks without a key come last.
   void SetOrderingKey(double* block, double key);
 
   Summary Solve(const Options& options);

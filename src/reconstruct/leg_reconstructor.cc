@@ -50,6 +50,7 @@ Status LegReconstructorOptions::Validate() const {
   if (!(foot_angle_sigma_deg >= 0) || !std::isfinite(foot_angle_sigma_deg)) {
     return InvalidArgument("--prior-foot-deg: must be a number >= 0 (0 = off)");
   }
+  if (!(splay_deg >= 0) || !std::isfinite(splay_deg)) return InvalidArgument("--prior-splay-deg: must be a number >= 0 (0 = off)");
   if (!(stance_slip_m_s >= 0) || !std::isfinite(stance_slip_m_s)) {
     return InvalidArgument("--prior-stance-slip: must be a number >= 0 (0 = off)");
   }

@@ -782,13 +782,21 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   const double inv_yaw = 1.0 / (stiff * o_.leg_yaw_deg * M_PI / 180.0);
   const double inv_pelvis = 1.0 / (stiff * o_.pelvis_yaw_deg * M_PI / 180.0);
   const double inv_roll = 1.0 / (stiff * o_.pelvis_roll_deg * M_PI / 180.0);
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::TiltPrior, 5, kW>(
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::TiltPrior, 5, kW, kG>(
                                new model::TiltPrior{tilt_mean, inv_tilt, inv_yaw}),
-                           nullptr, s->win[0].data());
+                           nullptr, s->win[0].data(), glob);
   for (int k = 1; k < win_.count; ++k) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 6, kW, kW>(
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 6, kW, kW, kG>(
                                  new model::WindowPrior{inv_heading, tilt_mean, inv_tilt, inv_yaw, 1.0 / o_.floor_change_m}),
-                             nullptr, s->win[k - 1].data(), s->win[k].data());
+                             nullptr, s->win[k - 1].data(), s->win[k].data(), glob);
+  }
+  // The legs' splay: the windows' leg yaws keep near each leg's own mean,
+  // free in both stages (fixed at zero in stage 0 it let the gross pose
+  // settle with the legs turned the wrong way: docs/benchmarks.md).
+  if (o_.splay_deg > 0) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SplayPrior, 2, kG>(
+                                 new model::SplayPrior{1.0 / (o_.splay_deg * M_PI / 180.0)}),
+                             nullptr, glob);
   }
   // The legs' mean tilt: independent legs hold it to max_tilt_deg / sqrt(2);
   // this adds what holds it to stance_width_deg near its mean, with a Cauchy
@@ -862,6 +870,10 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   }
   if (!feet) fixed.push_back(model::kHalfWidth);
   if (!floor) fixed.push_back(model::kAnkleHeight);
+  if (!(o_.splay_deg > 0)) {
+    fixed.push_back(model::kSplayLeft);
+    fixed.push_back(model::kSplayRight);
+  }
   if (!fixed.empty()) problem.SetFixedEntries(glob, fixed);
   if (use_feet && !(use_toe && use_heel)) {
     const int unused = use_toe ? 1 : 0;
@@ -901,6 +913,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // at a higher cost (bandai_2 at 60 deg: 60 iterations at the cap, MPJPE 28.8 -> 32.7 mm) and LM's
   // damping does better.
   so.step = stage == 0 && alt_ ? LeastSquaresProblem::Step::kLevenbergMarquardt : LeastSquaresProblem::Step::kDogleg;
+  so.ordering = LeastSquaresProblem::Ordering::kMinimumDegree;
   so.max_iterations = o_.max_iterations;  // One solve is sequential (threads work across segments), so bytes never depend on them.
   // Measured on the six walking clips at 1 px (side and 60 deg, with Ceres's LM): 1e-6 / 1e-7
   // take ~30 % fewer iterations than 1e-8 / 1e-9 for the same MPJPE (to 0.1 mm); 1e-4 costs up

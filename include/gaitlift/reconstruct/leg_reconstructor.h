@@ -49,7 +49,12 @@ struct LegReconstructorOptions {
   // adds has a Cauchy loss (a wide stance escapes it), and max_tilt_deg /
   // sqrt(2) or more adds nothing. 2 lowered MPJPE at 1 px (see robust_solver.cc).
   double stance_width_deg = 2.0;
-  double leg_yaw_deg = 5.0;         // Prior on a leg plane's turn from the pelvis heading (1 sigma).
+  double leg_yaw_deg = 5.0;         // Prior on a leg plane's turn from the pelvis heading plus the leg's splay (1 sigma).
+  // Prior on each leg's splay, its plane's mean turn outwards from the
+  // pelvis heading over the sequence (1 sigma; 0 = no splay). Real legs
+  // splay by 10-20 degrees on turning walks and round a bend, and other
+  // skeletons' joint axes add their own.
+  double splay_deg = 20.0;
   double pelvis_yaw_deg = 10.0;      // Prior on the pelvis's turn from the heading (1 sigma).
   double travel_heading_deg = 0.0;   // Prior: the heading follows the hips' travel (1 sigma; 0 = off).
   // Prior on the pelvis's obliquity (1 sigma). The mocap walks here roll
@@ -75,7 +80,7 @@ struct LegReconstructorOptions {
   // (0 = off).
   double foot_angle_sigma_deg = 10.0;
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
-  double floor_change_m = 0.01;      // How much that height may drift from one window to the next.
+  double floor_change_m = 0.002;     // How much that height may drift from one window to the next.
   int max_iterations = 60;
   bool ceres_minimiser = false;      // Ceres's trust-region minimiser (the reference) instead of gaitlift's own.
   int num_threads = 1;               // Segments solved in parallel; results are identical for any count.

@@ -8,8 +8,8 @@
 // towards fwd and the knee flexion beta (shank at alpha - beta), and per
 // foot point (toe, heel) its absolute angle phi in the leg plane. Globals:
 // (half pelvis width h, scale s, thigh ratio r, toe length, heel length,
-// ankle height above the floor in stance);
-// thigh = s r, shank = s (1 - r).
+// ankle height above the floor in stance, each foot's toe-out, each leg
+// plane's splay); thigh = s r, shank = s (1 - r).
 #pragma once
 
 #include <ceres/ceres.h>
@@ -29,7 +29,13 @@ enum GlobalIndex {
   kAnkleHeight = 5,
   kToeOutLeft = 6,   // Foot progression angle: the foot turned outwards from the leg plane.
   kToeOutRight = 7,
-  kNumGlobals = 8
+  // Each leg plane's mean turn from the pelvis heading over the sequence,
+  // positive outwards for either leg: the windows' leg yaws keep near it.
+  // Real legs splay (hip rotation, another skeleton's joint axes, walking
+  // round a bend), by 10-20 degrees on the turning walks here.
+  kSplayLeft = 8,
+  kSplayRight = 9,
+  kNumGlobals = 10
 };
 // kFloor: the stance ankle's height offset in the window (uneven or sloping floors).
 enum WindowIndex { kHeading = 0, kTiltLeft = 1, kTiltRight = 2, kYawLeft = 3, kYawRight = 4, kFloor = 5, kNumWindow = 6 };
@@ -272,17 +278,18 @@ struct HeadingFollowsTravel {
   }
 };
 
-// Gaussian prior on the change of the heading between windows and on the
-// tilts (about tilt_mean_rad: negative brings the feet in under the body).
+// Gaussian prior on the change of the heading between windows, on the
+// tilts (about tilt_mean_rad: negative brings the feet in under the body)
+// and on the leg yaws (about the legs' splay).
 struct WindowPrior {
   double inv_sigma_heading, tilt_mean_rad, inv_sigma_tilt, inv_sigma_yaw, inv_sigma_floor_change;
   template <typename T>
-  bool operator()(const T* a, const T* b, T* r) const {
+  bool operator()(const T* a, const T* b, const T* glob, T* r) const {
     r[0] = (b[kHeading] - a[kHeading]) * inv_sigma_heading;
     r[1] = (b[kTiltLeft] - tilt_mean_rad) * inv_sigma_tilt;
     r[2] = (b[kTiltRight] - tilt_mean_rad) * inv_sigma_tilt;
-    r[3] = b[kYawLeft] * inv_sigma_yaw;
-    r[4] = b[kYawRight] * inv_sigma_yaw;
+    r[3] = (b[kYawLeft] - glob[kSplayLeft]) * inv_sigma_yaw;
+    r[4] = (b[kYawRight] + glob[kSplayRight]) * inv_sigma_yaw;
     r[5] = (b[kFloor] - a[kFloor]) * inv_sigma_floor_change;
     return true;
   }
@@ -303,11 +310,11 @@ struct StanceWidth {
 struct TiltPrior {
   double tilt_mean_rad, inv_sigma_tilt, inv_sigma_yaw;
   template <typename T>
-  bool operator()(const T* a, T* r) const {
+  bool operator()(const T* a, const T* glob, T* r) const {
     r[0] = (a[kTiltLeft] - tilt_mean_rad) * inv_sigma_tilt;
     r[1] = (a[kTiltRight] - tilt_mean_rad) * inv_sigma_tilt;
-    r[2] = a[kYawLeft] * inv_sigma_yaw;
-    r[3] = a[kYawRight] * inv_sigma_yaw;
+    r[2] = (a[kYawLeft] - glob[kSplayLeft]) * inv_sigma_yaw;
+    r[3] = (a[kYawRight] + glob[kSplayRight]) * inv_sigma_yaw;
     r[4] = a[kFloor] * 1e3;  // The first window sets the floor; the global ankle height absorbs it.
     return true;
   }
@@ -319,6 +326,17 @@ struct AnkleHeightPrior {
   template <typename T>
   bool operator()(const T* glob, T* r) const {
     r[0] = (glob[kAnkleHeight] / glob[kScale] - ratio) * inv_sigma_ratio;
+    return true;
+  }
+};
+
+// Prior on the legs' splay (each about zero).
+struct SplayPrior {
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* glob, T* r) const {
+    r[0] = glob[kSplayLeft] * inv_sigma;
+    r[1] = glob[kSplayRight] * inv_sigma;
     return true;
   }
 };
