@@ -23,7 +23,9 @@ constexpr const char* kDescription =
     "  gaitlift preview joints.csv --camera camera.yaml --tracks tracks.csv --video walk.avi -o preview/\n"
     "  gaitlift diff golden.bvh new.bvh --tol-rot 0.01\n"
     "\n"
-    "Exit codes: 0 success, 1 a difference or a failed quality gate, 2 bad usage or bad input.\n"
+    "Exit codes: 0 success; 1 a difference (diff); 2 bad usage or bad input; 3 an internal error or a\n"
+    "missing image plugin; 4 the fit is not a walking person (the quality gate of convert and reconstruct:\n"
+    "nothing is written; --force writes anyway).\n"
     "Run 'gaitlift COMMAND --help' for a command's options.";
 
 }  // namespace
@@ -59,6 +61,7 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
       StatusOr<int> rc = command.run(out, err);
       if (!rc.ok()) {
         err << "error: " << rc.status().message() << "\n";
+        if (rc.status().code() == StatusCode::kQualityGate) return 4;
         return rc.status().code() == StatusCode::kInternal ? 3 : 2;
       }
       return *rc;

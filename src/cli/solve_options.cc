@@ -70,6 +70,10 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
                   "Camera file (OpenCV YAML/JSON or Tsai form) or 'paper'; with extrinsics the output is in its "
                   "world frame")
       ->required();
+  sub->add_option("--frames", a->frames, "Solve only these frames, FIRST:LAST (inclusive frame numbers), e.g. 170:200");
+  sub->add_flag("--force", a->force,
+                "Write the result even when the quality gate finds it is not a walking person (the measures are\n"
+                "printed; without --force such a fit exits with code 4 and writes nothing)");
   sub->add_option("--solver", a->solver, "robust (default, fast ML fit) or ga (the paper's genetic algorithm)")
       ->check(CLI::IsMember({"robust", "ga"}))
       ->capture_default_str();
@@ -141,6 +145,29 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
 
 int CoreCount() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
+StatusOr<Tracks2d> SelectFrames(const Tracks2d& tracks, const std::string& range, const std::string& name) {
+  const size_t colon = range.find(':');
+  const auto first = colon == std::string::npos ? std::nullopt : ParseInt(Trim(range.substr(0, colon)));
+  const auto last = colon == std::string::npos ? std::nullopt : ParseInt(Trim(range.substr(colon + 1)));
+  if (!first || !last || *last < *first) {
+    return InvalidArgument("--frames: '" + range + "' is not FIRST:LAST (frame numbers, FIRST <= LAST)");
+  }
+  Tracks2d out;
+  out.has_joint = tracks.has_joint;
+  for (size_t f = 0; f < tracks.num_frames(); ++f) {
+    if (tracks.frames[f] < *first || tracks.frames[f] > *last) continue;
+    out.frames.push_back(tracks.frames[f]);
+    out.times_s.push_back(tracks.times_s[f]);
+    out.points.push_back(tracks.points[f]);
+  }
+  if (out.num_frames() == 0) {
+    return InvalidArgument("--frames " + range + ": " + name + " has no frame in that range (its frames are " +
+                           std::to_string(tracks.frames.empty() ? 0 : tracks.frames.front()) + " to " +
+                           std::to_string(tracks.frames.empty() ? 0 : tracks.frames.back()) + ")");
+  }
+  return out;
+}
+
 StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ostream& err,
                                        reconstruct::ReconstructionReport* report) {
   a.options.solver = a.solver == "ga" ? reconstruct::SolverKind::kGa : reconstruct::SolverKind::kRobust;
@@ -164,15 +191,32 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   std::vector<std::string> warnings;
   GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, LoadTracks(a.tracks, a.format, a.keypoints, a.joint_map, a.fps,
                                                          cam.image_width_px, cam.image_height_px, &warnings, nullptr));
+  if (!a.frames.empty()) {
+    GAITLIFT_ASSIGN_OR_RETURN(tracks, SelectFrames(tracks, a.frames, a.tracks));
+  }
   const std::string swaps = RepairSwaps(&tracks, a.keep_swaps);
   Progress progress{a.quiet, "reconstruct: segments solved"};
   auto joints = reconstruct::ReconstructLegs(tracks, cam, a.options, report, std::ref(progress));
   if (!joints.ok()) return joints.status().WithPrefix(a.tracks);
-  if (!a.quiet) {
+  const reconstruct::QualityReport& q = report->quality;
+  if (!a.quiet || !q.passed()) {
     for (const std::string& w : warnings) err << "warning: " << w << "\n";
     for (const std::string& w : report->warnings) err << "warning: " << w << "\n";
+  }
+  if (!a.quiet) {
     if (!swaps.empty()) out << swaps << "\n";
-    out << report->BriefReport() << "\n";
+    out << report->BriefReport() << "\n" << q.Summary() << "\n";
+  }
+  if (!q.passed()) {
+    std::string more = q.failures.size() > 1 ? " (and " + std::to_string(q.failures.size() - 1) + " more: " : "";
+    for (size_t k = 1; k < q.failures.size(); ++k) more += (k > 1 ? "; " : "") + q.failures[k];
+    if (!more.empty()) more += ")";
+    if (!a.force) {
+      return QualityGateFailed(a.tracks + ": quality gate: " + q.failures[0] + more +
+                               "; the tracks do not fit one walking person seen by this camera (check the camera file, "
+                               "--fps and that one person is tracked), or --force to write anyway");
+    }
+    err << "warning: " << a.tracks << ": quality gate failed, written anyway (--force): " << q.failures[0] << more << "\n";
   }
   return joints;
 }

@@ -19,6 +19,8 @@ struct SolveArgs {
   bool normalise = false;
   bool quiet = false;
   bool keep_swaps = false;
+  bool force = false;           // Write even when the quality gate fails.
+  std::string frames;           // "A:B": solve only frames A to B (inclusive).
   std::string format = "auto", keypoints = "auto", joint_map;
   double fps = 30.0;
   int threads = 0;  // 0: one per core.

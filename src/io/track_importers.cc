@@ -211,7 +211,7 @@ StatusOr<Tracks2d> ReadOpenPose(const std::string& path, const TrackImportOption
   for (int j = 0; j < kNumJoints; ++j) t.has_joint[j] = map[j] >= 0;
   Eigen::Vector2d last(kNaN, kNaN);
   double last_extent = 0;
-  size_t switched = 0;
+  size_t switched = 0, nobody = 0;
   for (size_t f = 0; f < frames.size(); ++f) {
     t.frames[f] = numbers[f];
     int pick = -1;
@@ -226,7 +226,10 @@ StatusOr<Tracks2d> ReadOpenPose(const std::string& path, const TrackImportOption
         pick = static_cast<int>(i);
       }
     }
-    if (pick < 0) continue;
+    if (pick < 0) {
+      ++nobody;
+      continue;
+    }
     double extent = 0;
     const Eigen::Vector2d c = LegCentre(frames[f][pick], map, &extent);
     if (!std::isnan(last.x()) && (c - last).norm() > std::max(last_extent, extent)) ++switched;
@@ -239,6 +242,11 @@ StatusOr<Tracks2d> ReadOpenPose(const std::string& path, const TrackImportOption
       if (c2 <= 0 || (x == 0 && y == 0)) continue;
       t.points[f][j] = {x, y, std::min(1.0, c2)};
     }
+  }
+  if (nobody == frames.size()) return InvalidArgument(path + ": no frame has a person with leg keypoints");
+  if (nobody && warnings) {
+    warnings->push_back(path + ": " + std::to_string(nobody) + " of " + std::to_string(frames.size()) +
+                        " frames have no person with leg keypoints; their joints are missing");
   }
   if (switched && warnings) {
     warnings->push_back(path + ": the subject moved more than its own size between frames " + std::to_string(switched) +
@@ -404,7 +412,7 @@ StatusOr<std::vector<std::array<double, 3>>> ParseLandmarks(const std::string& t
   return out;
 }
 
-StatusOr<Tracks2d> ReadMediaPipe(const std::string& path, const TrackImportOptions& o) {
+StatusOr<Tracks2d> ReadMediaPipe(const std::string& path, const TrackImportOptions& o, std::vector<std::string>* warnings) {
   if (o.image_width_px <= 0 || o.image_height_px <= 0) {
     return InvalidArgument(path + ": MediaPipe landmarks are normalised; the image size is needed (from the camera file)");
   }
@@ -413,15 +421,25 @@ StatusOr<Tracks2d> ReadMediaPipe(const std::string& path, const TrackImportOptio
   t.Resize(files.size());
   for (int j = 0; j < kNumJoints; ++j) t.has_joint[j] = kMediaPipe[j] >= 0;
   std::vector<long long> numbers;
+  size_t undetected = 0;
   for (size_t f = 0; f < files.size(); ++f) {
     GAITLIFT_ASSIGN_OR_RETURN(std::string text, ReadFileToString(files[f].string(), 16u << 20));
+    numbers.push_back(TrailingNumber(files[f]));
+    if (Trim(text).empty() || text.find("landmark") == std::string::npos) {
+      ++undetected;  // No person found: MediaPipe writes an empty list.
+      continue;
+    }
     GAITLIFT_ASSIGN_OR_RETURN(auto lm, ParseLandmarks(text, files[f].string()));
     for (int j = 0; j < kNumJoints; ++j) {
       if (kMediaPipe[j] < 0) continue;
       const auto& l = lm[kMediaPipe[j]];
       if (l[2] > 0) t.points[f][j] = {l[0] * o.image_width_px, l[1] * o.image_height_px, l[2]};
     }
-    numbers.push_back(TrailingNumber(files[f]));
+  }
+  if (undetected == files.size()) return InvalidArgument(path + ": no frame has a detection (every landmark list is empty)");
+  if (undetected && warnings) {
+    warnings->push_back(path + ": " + std::to_string(undetected) + " of " + std::to_string(files.size()) +
+                        " frames have no detection (no person found); their joints are missing");
   }
   bool increasing = numbers[0] >= 0;
   for (size_t i = 1; i < numbers.size() && increasing; ++i) increasing = numbers[i] > numbers[i - 1];
@@ -429,6 +447,13 @@ StatusOr<Tracks2d> ReadMediaPipe(const std::string& path, const TrackImportOptio
   FillTimes(&t, o.fps);
   GAITLIFT_RETURN_IF_ERROR(t.Validate().WithPrefix(path));
   return t;
+}
+
+long long FirstGapStart(const Tracks2d& t) {
+  for (size_t f = 1; f < t.num_frames(); ++f) {
+    if (t.frames[f] != t.frames[f - 1] + 1) return t.frames[f - 1];
+  }
+  return t.frames.empty() ? 0 : t.frames.back();
 }
 
 TrackFormat Detect(const std::string& path) {
@@ -482,19 +507,63 @@ StatusOr<Tracks2d> ReadTracks(const std::string& path, const TrackImportOptions&
   if (!fs::exists(path, ec)) return IoError(path + ": cannot open (no such file or folder)");
   const TrackFormat f = o.format == TrackFormat::kAuto ? Detect(path) : o.format;
   if (detected) *detected = f;
+  StatusOr<Tracks2d> read = Status::Ok();
   switch (f) {
-    case TrackFormat::kOpenPose: return ReadOpenPose(path, o, warnings);
-    case TrackFormat::kDeepLabCut: return ReadDeepLabCut(path, o, warnings);
-    case TrackFormat::kMediaPipe: return ReadMediaPipe(path, o);
+    case TrackFormat::kOpenPose: read = ReadOpenPose(path, o, warnings); break;
+    case TrackFormat::kDeepLabCut: read = ReadDeepLabCut(path, o, warnings); break;
+    case TrackFormat::kMediaPipe: read = ReadMediaPipe(path, o, warnings); break;
     default: {
       if (fs::is_directory(path, ec)) return InvalidArgument(path + ": is a folder; expected a tracks CSV (or --format openpose|mediapipe)");
-      GAITLIFT_ASSIGN_OR_RETURN(Tracks2d t, ReadTracksCsv(path, warnings));
-      for (size_t f = 0; f < t.num_frames(); ++f) {
-        if (std::isnan(t.times_s[f])) t.times_s[f] = static_cast<double>(t.frames[f]) / o.fps;
+      read = ReadTracksCsv(path, warnings);
+      if (!read.ok()) return read.status();
+      for (size_t k = 0; k < read->num_frames(); ++k) {
+        if (std::isnan(read->times_s[k])) read->times_s[k] = static_cast<double>(read->frames[k]) / o.fps;
       }
-      return t;
     }
   }
+  if (!read.ok()) return read.status();
+  GAITLIFT_RETURN_IF_ERROR(FillFrameGaps(&*read, warnings).WithPrefix(path));
+  return read;
+}
+
+Status FillFrameGaps(Tracks2d* tracks, std::vector<std::string>* warnings) {
+  const size_t n = tracks->num_frames();
+  if (n < 2) return Status::Ok();
+  const long long span = tracks->frames.back() - tracks->frames.front() + 1;
+  if (span == static_cast<long long>(n)) return Status::Ok();
+  if (span > static_cast<long long>(kMaxFrames) || span > 100 * static_cast<long long>(n)) {
+    return InvalidArgument("frame numbers " + std::to_string(tracks->frames.front()) + " to " +
+                           std::to_string(tracks->frames.back()) + " in only " + std::to_string(n) +
+                           " rows; expected one row per frame (missing frames are filled, but not " +
+                           std::to_string(span - static_cast<long long>(n)) + " of them)");
+  }
+  Tracks2d out;
+  out.has_joint = tracks->has_joint;
+  out.Resize(static_cast<size_t>(span));
+  size_t k = 0, gaps = 0, missing = 0;
+  for (size_t i = 0; i < static_cast<size_t>(span); ++i) {
+    const long long frame = tracks->frames.front() + static_cast<long long>(i);
+    out.frames[i] = frame;
+    if (tracks->frames[k] == frame) {
+      out.times_s[i] = tracks->times_s[k];
+      out.points[i] = tracks->points[k];
+      ++k;
+      continue;
+    }
+    // A frame the tracker did not write: its time between its neighbours'.
+    ++missing;
+    if (i == 0 || out.frames[i - 1] != frame - 1 || tracks->frames[k - 1] == frame - 1) ++gaps;
+    const long long a = tracks->frames[k - 1], b = tracks->frames[k];
+    const double w = static_cast<double>(frame - a) / static_cast<double>(b - a);
+    out.times_s[i] = (1 - w) * tracks->times_s[k - 1] + w * tracks->times_s[k];
+  }
+  if (warnings) {
+    warnings->push_back(std::to_string(missing) + " missing frame numbers (" + std::to_string(gaps) +
+                        " gaps, e.g. after frame " + std::to_string(FirstGapStart(*tracks)) +
+                        ") filled as frames with nothing detected");
+  }
+  *tracks = std::move(out);
+  return tracks->Validate();
 }
 
 }  // namespace gaitlift::io

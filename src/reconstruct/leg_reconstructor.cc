@@ -25,6 +25,7 @@ Status LegReconstructorOptions::Validate() const {
   if (!(noise_px > 0) || !std::isfinite(noise_px)) return InvalidArgument("--noise-px: must be > 0");
   if (!(window_s > 0.05) || !std::isfinite(window_s)) return InvalidArgument("--window: must be more than 0.05 s");
   if (max_iterations < 1) return InvalidArgument("--max-iterations: must be >= 1");
+  GAITLIFT_RETURN_IF_ERROR(quality.Validate());
   if (num_threads < 1) return InvalidArgument("--threads: must be >= 1");
   if (!(segment_s >= 2.0) || !std::isfinite(segment_s)) return InvalidArgument("--segment: must be at least 2 seconds");
   const std::pair<const char*, double> sigmas[] = {
@@ -58,7 +59,8 @@ Status LegReconstructorOptions::Validate() const {
 }
 
 std::string ReconstructionReport::BriefReport() const {
-  std::string s = solver + ": " + std::to_string(frames) + " frames, " + std::to_string(windows) + " " +
+  std::string s = solver + ": " + std::to_string(frames) + " frames" +
+                  (input_frames > frames ? " (of " + std::to_string(input_frames) + ")" : "") + ", " + std::to_string(windows) + " " +
                   (solver == "ga" ? "planes" : "heading windows") + ", " + std::to_string(observations) +
                   " observations, RMS reprojection " + FormatFixed(rms_reprojection_error_px, 3) + " px, " +
                   std::to_string(outliers) + " outliers, " + std::to_string(filled) + " joint-frames filled\n";
@@ -154,7 +156,7 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   *report = ReconstructionReport();
   GAITLIFT_RETURN_IF_ERROR(options.Validate());
   GAITLIFT_ASSIGN_OR_RETURN(SolverInput in, PrepareInput(tracks, camera, options));
-  report->frames = tracks.num_frames();
+  report->frames = report->input_frames = tracks.num_frames();
   // Frames before the subject is first seen or after it is last seen cannot
   // be recovered (only extrapolated): they are left out, and not solved for.
   size_t first = in.pixels.size(), last = 0;
@@ -176,6 +178,32 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
     in.pixels = std::vector(in.pixels.begin() + static_cast<long>(first), in.pixels.begin() + static_cast<long>(last) + 1);
     in.tracks = &seen_tracks;
   }
+  // An identity switch (a single-person tracker jumping to someone else):
+  // the longest stretch of one person is solved, the others left out.
+  const std::vector<Stretch> stretches = SubjectStretches(in.pixels, in.tracks->times_s);
+  // Jumping all the time is not one person followed at all (random points,
+  // frames out of order): solved as it is, and the gate says so.
+  constexpr size_t kMaxSwitches = 3;
+  if (stretches.size() > 1 && stretches.size() - 1 <= kMaxSwitches) {
+    const Stretch longest = *std::max_element(stretches.begin(), stretches.end(), [](const Stretch& a, const Stretch& b) {
+      return a.end - a.begin < b.end - b.begin;
+    });
+    std::string where;
+    for (size_t k = 1; k < stretches.size(); ++k) {
+      where += (k > 1 ? ", " : "") + std::to_string(in.tracks->frames[stretches[k].begin]);
+    }
+    report->subject_changes = stretches.size() - 1;
+    report->warnings.push_back("the tracked person changes at frame" + std::string(stretches.size() > 2 ? "s " : " ") + where +
+                               " (the legs jump further than a person moves): solving frames " +
+                               std::to_string(in.tracks->frames[longest.begin]) + ".." +
+                               std::to_string(in.tracks->frames[longest.end - 1]) +
+                               ", the longest stretch of one person; the other frames are left out");
+    Tracks2d kept = SliceTracks(*in.tracks, longest.begin, longest.end);
+    in.pixels = std::vector(in.pixels.begin() + static_cast<long>(longest.begin), in.pixels.begin() + static_cast<long>(longest.end));
+    seen_tracks = std::move(kept);
+    in.tracks = &seen_tracks;
+  }
+  report->frames = in.tracks->num_frames();
   const bool known = in.thigh_m > 0;
   report->world_source = in.world_from_extrinsics ? "camera extrinsics" : "level camera assumed, floor from the feet";
   report->scale_source = options.thigh_m ? "given limb lengths"
@@ -186,6 +214,17 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
                                                                            : SolveRobust(in, options, report, progress);
   if (!solved.ok()) return solved.status();
   JointTrajectories3d out = std::move(solved).value();
+  // The gate's measures, in the solver's world (before the floor is placed).
+  report->quality = MeasureQuality(out, in.pixels, in.camera, options.noise_px,
+                                   std::max(5.0 * options.noise_px, options.robust_loss_px),
+                                   report->termination == ReconstructionReport::Termination::kNoConvergence,
+                                   options.quality);
+  if (stretches.size() - 1 > kMaxSwitches) {
+    report->subject_changes = stretches.size() - 1;
+    report->quality.failures.push_back("the legs jump further than a person moves " + std::to_string(stretches.size() - 1) +
+                                       " times in " + std::to_string(in.pixels.size()) +
+                                       " frames: the tracks do not follow one person");
+  }
   report->solver = options.solver == SolverKind::kGa ? "ga" : "robust";
   report->metric = known || (in.world_from_extrinsics && !options.normalise && options.solver == SolverKind::kRobust);
   if (options.solver == SolverKind::kGa && !known) {

@@ -18,6 +18,7 @@ enum class StatusCode {
   kIoError,          // A file cannot be opened, read or written: exit code 2.
   kFailedPrecondition,  // The input is valid but cannot be used (e.g. too few frames).
   kInternal,         // A bug; should never reach a user.
+  kQualityGate,      // The fit is not a walking person: exit code 4, nothing written.
 };
 
 class [[nodiscard]] Status {
@@ -49,6 +50,7 @@ inline Status FailedPrecondition(std::string message) {
   return Status(StatusCode::kFailedPrecondition, std::move(message));
 }
 inline Status Internal(std::string message) { return Status(StatusCode::kInternal, std::move(message)); }
+inline Status QualityGateFailed(std::string message) { return Status(StatusCode::kQualityGate, std::move(message)); }
 
 template <typename T>
 class [[nodiscard]] StatusOr {

@@ -12,7 +12,10 @@
 //   each, or a folder), 33 landmarks normalised to [0, 1] -> pixels with the
 //   camera's image size; visibility -> confidence.
 // - the canonical tracks CSV.
-// Frames without times get time = frame / fps.
+// Frames without times get time = frame / fps. Trackers drop frames and
+// people: a frame with nothing detected (an empty MediaPipe list, an
+// OpenPose frame with no person) and a frame number the file skips are
+// frames with every joint missing, counted in one warning each.
 #pragma once
 
 #include <string>
@@ -37,5 +40,10 @@ struct TrackImportOptions {
 // Reads `path` (file or folder). `detected` (may be null) gets the format used.
 StatusOr<Tracks2d> ReadTracks(const std::string& path, const TrackImportOptions& options,
                               std::vector<std::string>* warnings, TrackFormat* detected = nullptr);
+
+// Inserts a row with nothing observed for every frame number between the
+// first and the last that `tracks` lacks (times interpolated), with one
+// warning; refuses gaps so large they would be most of the rows.
+Status FillFrameGaps(Tracks2d* tracks, std::vector<std::string>* warnings);
 
 }  // namespace gaitlift::io

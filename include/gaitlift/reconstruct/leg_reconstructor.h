@@ -22,6 +22,7 @@
 
 #include "gaitlift/camera/camera_model.h"
 #include "gaitlift/core/types.h"
+#include "gaitlift/reconstruct/quality.h"
 
 namespace gaitlift::reconstruct {
 
@@ -89,6 +90,7 @@ struct LegReconstructorOptions {
   int ga_generations = 150;          // GA: generations at most for a new plane.
   double ga_stop_error = 2e-3;       // GA: the preset error that stops the search.
   double ga_split_error = 0.02;      // GA: a plane grows while its error stays below this (or 3x its start).
+  QualityOptions quality;            // What the fit must meet to be a walking person (quality.h).
   Status Validate() const;
 };
 
@@ -97,7 +99,8 @@ struct ReconstructionReport {
   Termination termination = Termination::kFailure;
   std::string message = "ReconstructLegs() was not called.";
   std::string solver;
-  size_t frames = 0;
+  size_t frames = 0;                  // Frames solved.
+  size_t input_frames = 0;            // Frames in the tracks (some may be left out: unseen, another person).
   size_t windows = 0;                 // Planes (GA) or heading windows (robust).
   size_t observations = 0;            // Pixel observations used.
   size_t filled = 0;                  // Joint-frames filled from the model.
@@ -111,6 +114,8 @@ struct ReconstructionReport {
   double seconds = 0.0;
   size_t generations_total = 0;       // GA generations over all planes.
   bool needs_floor = false;           // Positions are camera-levelled; the floor comes from the feet.
+  size_t subject_changes = 0;         // Identity switches found in the tracks (the longest stretch is solved).
+  QualityReport quality;              // The gate's measures; quality.passed() says whether it is a walking person.
   std::vector<std::string> warnings;
   std::string BriefReport() const;
 };

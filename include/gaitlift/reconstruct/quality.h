@@ -1,0 +1,67 @@
+// Is the fit a walking person? The quality gate `convert` and `reconstruct`
+// apply before they write anything.
+//
+// The measures are taken over every observation of the frames solved,
+// including those the robust loss set aside, so that a fit which explains
+// only part of its input does not look good:
+// - the RMS reprojection error (pixels) and the fraction of points further
+//   than the outlier distance from the fit;
+// - the left and right legs' apparent lengths (each limb's long end over
+//   the sequence, in metres at the subject's depth): a person's legs agree,
+//   to within perspective and the pelvis's width;
+// - whether the minimiser stopped at its iteration limit (reported);
+// - frames where the tracked person changes (an identity switch: the legs
+//   jump further than they can move), found before the solve.
+// A measure beyond its threshold is one line in `failures`, naming the
+// measure, its value and the threshold.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "gaitlift/camera/camera_model.h"
+#include "gaitlift/core/types.h"
+
+namespace gaitlift::reconstruct {
+
+struct QualityOptions {
+  // Points further than the outlier distance from the fit. Real detectors on
+  // real video reach 10-21 % (docs/benchmarks.md); random points 94 %.
+  double max_outlier_fraction = 0.30;
+  double max_rms_px = 15.0;            // RMS over all points, in units of max(1 px, the expected noise).
+  double max_leg_ratio = 1.4;          // The longer leg's apparent length over the shorter's, each limb.
+  Status Validate() const;
+};
+
+struct QualityReport {
+  size_t points = 0;           // Observations of the frames solved.
+  size_t outliers = 0;         // Of them, further than outlier_px from the fit.
+  double outlier_px = 0.0;     // The distance that makes an outlier.
+  double rms_all_px = 0.0;     // Over all of them.
+  double thigh_ratio = 1.0;    // Longer / shorter apparent thigh (1 when a leg is missing).
+  double shank_ratio = 1.0;
+  bool iteration_limit = false;       // A solve stopped at its iteration limit.
+  std::vector<std::string> failures;  // One line per measure past its threshold.
+  bool passed() const { return failures.empty(); }
+  std::string Summary() const;  // One line: the measures and the verdict.
+};
+
+// The measures of a solved sequence: `joints` (world) against the undistorted
+// observations `pixels` ([frame][joint], NaN when unseen) of the same frames.
+QualityReport MeasureQuality(const JointTrajectories3d& joints,
+                             const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
+                             const camera::CameraModel& camera, double noise_px, double outlier_px,
+                             bool iteration_limit, const QualityOptions& options);
+
+// Stretches of frames [begin, end) in which one person is followed: a new
+// stretch starts where the legs' centre in the image jumps further than a
+// person moves (half the legs' apparent size, plus three leg lengths a
+// second for the time since the last frame seen). Frames with too little
+// seen (fewer than three leg points) join the stretch they fall in.
+struct Stretch {
+  size_t begin = 0, end = 0;
+};
+std::vector<Stretch> SubjectStretches(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
+                                      const std::vector<double>& times_s);
+
+}  // namespace gaitlift::reconstruct

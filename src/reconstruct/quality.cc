@@ -1,0 +1,175 @@
+#include "gaitlift/reconstruct/quality.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gaitlift/core/text.h"
+
+namespace gaitlift::reconstruct {
+namespace {
+
+bool Seen(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
+
+// The q-quantile of v (v reordered); NaN when empty.
+double Quantile(std::vector<double>* v, double q) {
+  if (v->empty()) return kNaN;
+  const size_t k = std::min(v->size() - 1, static_cast<size_t>(q * static_cast<double>(v->size())));
+  std::nth_element(v->begin(), v->begin() + static_cast<long>(k), v->end());
+  return (*v)[k];
+}
+
+// A person's legs fill a box this tall in a frame: the legs' points seen.
+bool LegBox(const std::array<Eigen::Vector2d, kNumJoints>& row, Eigen::Vector2d* centre, double* size) {
+  Eigen::Vector2d lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY), sum(0, 0);
+  int n = 0;
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const LegJoints lj = LegOf(side);
+    for (Joint j : {lj.hip, lj.knee, lj.ankle}) {
+      const Eigen::Vector2d& p = row[JointIndex(j)];
+      if (!Seen(p)) continue;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+      sum += p;
+      ++n;
+    }
+  }
+  if (n < 3) return false;
+  *centre = sum / n;
+  *size = std::max(hi.y() - lo.y(), (hi - lo).norm() * 0.5);
+  return *size > 0;
+}
+
+}  // namespace
+
+Status QualityOptions::Validate() const {
+  if (!(max_outlier_fraction > 0 && max_outlier_fraction <= 1)) return InvalidArgument("quality: outlier fraction must be in (0, 1]");
+  if (!(max_rms_px > 0) || !std::isfinite(max_rms_px)) return InvalidArgument("quality: RMS threshold must be > 0");
+  if (!(max_leg_ratio > 1) || !std::isfinite(max_leg_ratio)) return InvalidArgument("quality: leg ratio threshold must be > 1");
+  return Status::Ok();
+}
+
+std::string QualityReport::Summary() const {
+  std::string s = "quality: " + std::to_string(outliers) + " of " + std::to_string(points) + " points further than " +
+                  FormatFixed(outlier_px, 1) + " px from the fit, RMS over all " + FormatFixed(rms_all_px, 2) +
+                  " px, left/right legs " + FormatFixed(std::max(thigh_ratio, shank_ratio), 2) + "x" +
+                  (iteration_limit ? ", a solve stopped at its iteration limit" : "");
+  s += passed() ? "; a walking person" : "; NOT a walking person";
+  return s;
+}
+
+QualityReport MeasureQuality(const JointTrajectories3d& joints,
+                             const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
+                             const camera::CameraModel& camera, double noise_px, double outlier_px,
+                             bool iteration_limit, const QualityOptions& o) {
+  QualityReport q;
+  q.outlier_px = outlier_px;
+  q.iteration_limit = iteration_limit;
+  const Eigen::Matrix3d& R = camera.cam_from_world_rotation;
+  const Eigen::Vector3d& t = camera.cam_from_world_translation_m;
+  auto project = [&](const Eigen::Vector3d& p, Eigen::Vector2d* px, double* depth) {
+    const Eigen::Vector3d c = R * p + t;
+    if (!(c.z() > 1e-6)) return false;
+    *px = Eigen::Vector2d(camera.fx_px * c.x() / c.z() + camera.cx_px, camera.fy_px * c.y() / c.z() + camera.cy_px);
+    *depth = c.z();
+    return true;
+  };
+  double sum2 = 0;
+  // Each leg's limbs, apparent length (pixels times depth over focal length) per frame.
+  std::vector<double> limb[2][2];
+  const size_t n = std::min(joints.num_frames(), pixels.size());
+  for (size_t f = 0; f < n; ++f) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (!joints.has_joint[j] || j == JointIndex(Joint::kMidHip) || !Seen(pixels[f][j])) continue;
+      const Eigen::Vector3d& p = joints.positions[f][j];
+      Eigen::Vector2d px;
+      double depth = 0;
+      ++q.points;
+      // A point the fit puts behind the camera is as far off as it gets.
+      const double e2 = p.array().isNaN().any() || !project(p, &px, &depth) ? 1e12 : (px - pixels[f][j]).squaredNorm();
+      sum2 += std::min(e2, 1e12);
+      if (std::sqrt(e2) > outlier_px) ++q.outliers;
+    }
+    Eigen::Vector2d mid_px;
+    double depth = 0;
+    if (!joints.has_joint[JointIndex(Joint::kMidHip)] || !project(joints.at(f, Joint::kMidHip), &mid_px, &depth)) continue;
+    for (int side = 0; side < 2; ++side) {
+      const LegJoints lj = LegOf(static_cast<Side>(side));
+      const Joint ends[2][2] = {{lj.hip, lj.knee}, {lj.knee, lj.ankle}};
+      for (int k = 0; k < 2; ++k) {
+        const Eigen::Vector2d& a = pixels[f][JointIndex(ends[k][0])];
+        const Eigen::Vector2d& b = pixels[f][JointIndex(ends[k][1])];
+        if (Seen(a) && Seen(b)) limb[side][k].push_back((a - b).norm() * depth / camera.fx_px);
+      }
+    }
+  }
+  q.rms_all_px = q.points ? std::sqrt(sum2 / static_cast<double>(q.points)) : 0.0;
+  // The long end of each limb's apparent lengths (broadside, straight),
+  // left against right, where both were seen often enough to tell.
+  double ratio[2] = {1.0, 1.0};
+  for (int k = 0; k < 2; ++k) {
+    if (limb[0][k].size() < 10 || limb[1][k].size() < 10) continue;
+    const double l = Quantile(&limb[0][k], 0.9), r = Quantile(&limb[1][k], 0.9);
+    if (l > 0 && r > 0) ratio[k] = std::max(l / r, r / l);
+  }
+  q.thigh_ratio = ratio[0];
+  q.shank_ratio = ratio[1];
+  const double unit = std::max(1.0, noise_px);
+  if (q.points == 0) {
+    q.failures.push_back("no observed point falls in the frames solved");
+    return q;
+  }
+  const double fraction = static_cast<double>(q.outliers) / static_cast<double>(q.points);
+  if (fraction > o.max_outlier_fraction) {
+    q.failures.push_back("outlier fraction " + FormatFixed(fraction, 3) + " (" + std::to_string(q.outliers) + " of " +
+                         std::to_string(q.points) + " points further than " + FormatFixed(outlier_px, 1) +
+                         " px from the fit) is above " + FormatFixed(o.max_outlier_fraction, 2));
+  }
+  if (q.rms_all_px > o.max_rms_px * unit) {
+    q.failures.push_back("RMS reprojection over all points " + FormatFixed(q.rms_all_px, 1) + " px is above " +
+                         FormatFixed(o.max_rms_px * unit, 1) + " px");
+  }
+  for (int k = 0; k < 2; ++k) {
+    if (ratio[k] > o.max_leg_ratio) {
+      q.failures.push_back(std::string("left/right ") + (k == 0 ? "thigh" : "shank") + " length ratio " +
+                           FormatFixed(ratio[k], 2) + " (apparent lengths in the image) is above " +
+                           FormatFixed(o.max_leg_ratio, 2) + ": one person's legs are alike");
+    }
+  }
+  return q;
+}
+
+std::vector<Stretch> SubjectStretches(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
+                                      const std::vector<double>& times_s) {
+  std::vector<Stretch> out;
+  const size_t n = pixels.size();
+  if (n == 0) return out;
+  size_t begin = 0;
+  bool have_last = false;
+  Eigen::Vector2d last_centre(0, 0);
+  double last_size = 0, last_time = 0;
+  for (size_t f = 0; f < n; ++f) {
+    Eigen::Vector2d centre;
+    double size = 0;
+    if (!LegBox(pixels[f], &centre, &size)) continue;
+    const double time = f < times_s.size() && std::isfinite(times_s[f]) ? times_s[f] : static_cast<double>(f) / 30.0;
+    if (have_last) {
+      const double scale = std::max(size, last_size);
+      const double dt = std::max(0.0, time - last_time);
+      const double allowed = 0.5 * scale + 3.0 * scale * dt;
+      const bool jumped = (centre - last_centre).norm() > allowed;
+      const bool resized = dt < 0.5 && std::max(size, last_size) > 2.5 * std::min(size, last_size);
+      if (jumped || resized) {
+        out.push_back({begin, f});
+        begin = f;
+      }
+    }
+    have_last = true;
+    last_centre = centre;
+    last_size = size;
+    last_time = time;
+  }
+  out.push_back({begin, n});
+  return out;
+}
+
+}  // namespace gaitlift::reconstruct

@@ -1,0 +1,138 @@
+"""The quality gate (#19): a fit that cannot be a walking person exits 4 and
+writes nothing; --force writes it with a warning; a good walk passes. Real
+tracker output as it comes (#22): frames with no detection and frame numbers
+the tracker skipped are missing observations, and an identity switch is
+found and the longest stretch of one person solved."""
+import csv
+import os
+import random
+import shutil
+
+from cli_support import MOCAP, SHARED, CliTestCase, run
+
+
+class QualityGate(CliTestCase):
+    def setUp(self):
+        super().setUp()
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "good.csv", "--noise-px", "1", "-q")
+        self.assertEqual(rc, 0, err)
+        with open(self.dir / "good.csv") as f:
+            rows = list(csv.reader(f))
+        self.header, self.rows = rows[0], rows[1:]
+        self.col = {c: i for i, c in enumerate(self.header)}
+        self.camera = self.dir / "good.camera.yaml"
+
+    def tracks(self, name, rows):
+        with open(self.dir / name, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(self.header)
+            w.writerows(rows)
+        return self.dir / name
+
+    def assertRefused(self, tracks, *extra, must_contain=()):
+        out = self.dir / "j.csv"
+        listing = sorted(os.listdir(self.dir))
+        rc, stdout, err = run("reconstruct", tracks, "--camera", self.camera, "-o", out, "--thigh", "0.45",
+                              "--shank", "0.45", "-q", *extra)
+        self.assertEqual(rc, 4, f"{tracks.name}: exit {rc}\n{stdout}\n{err}")
+        errors = [l for l in err.splitlines() if l.startswith("error: ")]
+        self.assertEqual(len(errors), 1, err)
+        self.assertIn("quality gate", errors[0])
+        for m in must_contain:
+            self.assertIn(m, errors[0])
+        self.assertFalse(out.exists())
+        self.assertEqual(sorted(os.listdir(self.dir)), listing, "files appeared")
+        return errors[0]
+
+    def test_a_good_walk_passes(self):
+        rc, out, err = run("reconstruct", self.dir / "good.csv", "--camera", self.camera, "-o", self.dir / "j.csv",
+                           "--thigh", "0.45", "--shank", "0.45")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("a walking person", out)
+        self.assertTrue((self.dir / "j.csv").exists())
+
+    def test_random_points_are_refused(self):
+        rng = random.Random(3)
+        rows = [[r[0], r[1]] + [f"{rng.uniform(0, 640):.3f}" if self.header[i].endswith("_x") else
+                                f"{rng.uniform(0, 480):.3f}" if self.header[i].endswith("_y") else r[i]
+                                for i in range(2, len(r))] for r in self.rows]
+        self.assertRefused(self.tracks("random.csv", rows), must_contain=["outlier fraction"])
+
+    def test_shuffled_frames_are_refused(self):
+        points = [r[2:] for r in self.rows]
+        random.Random(5).shuffle(points)
+        rows = [[r[0], r[1]] + p for r, p in zip(self.rows, points)]
+        self.assertRefused(self.tracks("shuffled.csv", rows))
+
+    def test_one_leg_three_times_the_other_is_refused(self):
+        rows = []
+        for r in self.rows:
+            r = list(r)
+            if r[self.col["LHip_x"]]:
+                hx, hy = float(r[self.col["LHip_x"]]), float(r[self.col["LHip_y"]])
+                for j in ("LKnee", "LAnkle", "LToe"):
+                    if r[self.col[j + "_x"]]:
+                        r[self.col[j + "_x"]] = f"{hx + 3 * (float(r[self.col[j + '_x']]) - hx):.3f}"
+                        r[self.col[j + "_y"]] = f"{hy + 3 * (float(r[self.col[j + '_y']]) - hy):.3f}"
+            rows.append(r)
+        line = self.assertRefused(self.tracks("bigleg.csv", rows))
+        self.assertIn("length ratio", line)
+
+    def test_an_impossible_frame_rate_is_refused(self):
+        rows = [[r[0], ""] + r[2:] for r in self.rows]
+        self.assertRefused(self.tracks("notime.csv", rows), "--fps", "100000", must_contain=["outlier fraction"])
+
+    def test_force_writes_with_a_warning(self):
+        points = [r[2:] for r in self.rows]
+        random.Random(5).shuffle(points)
+        tracks = self.tracks("shuffled.csv", [[r[0], r[1]] + p for r, p in zip(self.rows, points)])
+        rc, out, err = run("reconstruct", tracks, "--camera", self.camera, "-o", self.dir / "j.csv", "--thigh", "0.45",
+                           "--shank", "0.45", "-q", "--force")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("quality gate failed, written anyway (--force)", err)
+        self.assertTrue((self.dir / "j.csv").exists())
+
+    def test_convert_refuses_too(self):
+        rows = [[r[0], ""] + r[2:] for r in self.rows]
+        tracks = self.tracks("notime.csv", rows)
+        rc, out, err = run("convert", tracks, "--camera", self.camera, "-o", self.dir / "w.bvh", "-o",
+                           self.dir / "w.glb", "--height", "1.7", "--fps", "100000", "-q")
+        self.assertEqual(rc, 4, err)
+        self.assertFalse((self.dir / "w.bvh").exists() or (self.dir / "w.glb").exists())
+
+
+class RealTrackerOutput(CliTestCase):
+    """MediaPipe Pose on the Sports2D demo video (../shared/data, see PROVENANCE.md)."""
+
+    def camera(self):
+        return self.write("s2d.yaml", "%YAML:1.0\n---\nimage_width: 1768\nimage_height: 994\n"
+                          "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                          "   data: [ 2520.0897058227038, 0., 884., 0., 2520.0897058227038, 497., 0., 0., 1. ]\n"
+                          "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 4\n   dt: d\n"
+                          "   data: [ 0., 0., 0., 0. ]\n")
+
+    def test_frames_without_a_detection_and_skipped_frames_are_missing(self):
+        walk = SHARED / "keypoints_2d" / "mediapipe_sports2d_walk"
+        rc, out, err = run("convert", walk, "--camera", self.camera(), "-o", self.dir / "w.bvh", "--height", "1.65")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("69 of 230 frames have no detection", err)
+        # The same folder with two frames removed: their numbers are missing frames, filled.
+        gappy = self.dir / "gappy"
+        shutil.copytree(walk, gappy)
+        for n in (120, 121):
+            (gappy / f"frame_{n:06d}.pbtxt").unlink()
+        rc, out, err = run("convert", gappy, "--camera", self.camera(), "-o", self.dir / "w2.bvh", "--height", "1.65")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("2 missing frame numbers", err)
+
+    def test_an_identity_switch_is_found_and_one_person_solved(self):
+        # Frames 158-168 follow a man on a box, 170-200 the walking woman.
+        full = SHARED / "keypoints_2d" / "mediapipe_sports2d_fullframe"
+        rc, out, err = run("reconstruct", full, "--camera", self.camera(), "-o", self.dir / "j.csv", "--height", "1.65",
+                           "--frames", "158:200")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("the tracked person changes at frame 170", err)
+        self.assertIn("solving frames 170..200", err)
+        with open(self.dir / "j.csv") as f:
+            frames = [int(r["frame"]) for r in csv.DictReader(f)]
+        self.assertEqual((frames[0], frames[-1]), (170, 200))
