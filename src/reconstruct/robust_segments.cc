@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gaitlift/core/heap.h"
+#include "gaitlift/core/text.h"
 #include "robust_solver.h"
 
 namespace gaitlift::reconstruct {
@@ -65,37 +66,77 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   std::vector<std::array<Eigen::Vector2d, kNumJoints>>().swap(base.pixels);
   std::vector<StatusOr<JointTrajectories3d>> results(segs.size(), Status(Internal("segment not solved")));
   std::vector<ReconstructionReport> reports(segs.size());
-  std::atomic<size_t> next{0};
+  // One subject, one set of limb lengths: with the lengths free, a first
+  // pass finds each segment's, and the segments are solved again holding
+  // their observation-weighted median.
+  const bool free_lengths = !(in.thigh_m > 0 && in.shank_m > 0);
+  const int passes = free_lengths ? 2 : 1;
+  const int threads = std::max(1, std::min<int>(options.num_threads, static_cast<int>(segs.size())));
   size_t done = 0;
   std::mutex progress_mutex;
-  auto work = [&] {
-    for (size_t k = next++; k < segs.size(); k = next++) {
-      const Segment& g = segs[k];
-      const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
-      SolverInput sub_in = base;
-      sub_in.tracks = &sub_tracks;
-      sub_in.pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
-      results[k] = SolveRobustSegment(sub_in, options, &reports[k]);
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(++done, segs.size());
+  std::string shared_lengths;
+  for (int pass = 0; pass < passes; ++pass) {
+    if (pass == 1) {
+      std::vector<std::pair<double, double>> legs, ratios;  // (value, weight)
+      for (size_t k = 0; k < segs.size(); ++k) {
+        const double leg = reports[k].thigh_m + reports[k].shank_m, w = static_cast<double>(reports[k].observations);
+        if (!(leg > 0) || !(w > 0)) continue;
+        legs.push_back({leg, w});
+        ratios.push_back({reports[k].thigh_m / leg, w});
       }
+      if (legs.empty()) break;
+      auto weighted_median = [](std::vector<std::pair<double, double>> v) {
+        std::sort(v.begin(), v.end());
+        double total = 0, sum = 0;
+        for (const auto& [x, w] : v) total += w;
+        for (const auto& [x, w] : v) {
+          sum += w;
+          if (sum >= 0.5 * total) return x;
+        }
+        return v.back().first;
+      };
+      const double leg = weighted_median(legs), ratio = weighted_median(ratios);
+      if (in.world_from_extrinsics && !options.normalise) base.shared_scale = leg;
+      base.shared_thigh_ratio = ratio;
+      const auto range = [](const std::vector<std::pair<double, double>>& v) {
+        const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+        return FormatFixed(lo->first, 4) + " to " + FormatFixed(hi->first, 4);
+      };
+      shared_lengths = "one subject, one set of limb lengths: the " + std::to_string(segs.size()) +
+                       " segments share their median (" +
+                       (base.shared_scale > 0 ? "leg " + FormatFixed(leg, 4) + " m; each alone found " + range(legs) + " m, "
+                                              : std::string()) +
+                       "thigh " + FormatFixed(ratio, 4) + " of the leg; each alone " + range(ratios) + ")";
     }
-  };
-  std::vector<std::thread> pool;
-  const int threads = std::max(1, std::min<int>(options.num_threads, static_cast<int>(segs.size())));
-  for (int i = 1; i < threads; ++i) {
-    pool.emplace_back([&] {
-      // A worker's own malloc arena in huge pages too (a glibc arena heap
-      // is at most 64 MiB; one segment's solve uses ~25 MiB).
-      AdviseHugePagesForThreadHeap(48u << 20);
-      work();
-    });
-  }
-  work();
-  for (std::thread& th : pool) th.join();
-  for (size_t k = 0; k < segs.size(); ++k) {
-    if (!results[k].ok()) return results[k].status();
+    std::atomic<size_t> next{0};
+    auto work = [&] {
+      for (size_t k = next++; k < segs.size(); k = next++) {
+        const Segment& g = segs[k];
+        const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
+        SolverInput sub_in = base;
+        sub_in.tracks = &sub_tracks;
+        sub_in.pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
+        results[k] = SolveRobustSegment(sub_in, options, &reports[k]);
+        if (progress) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          progress(++done, segs.size() * static_cast<size_t>(passes));
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int i = 1; i < threads; ++i) {
+      pool.emplace_back([&] {
+        // A worker's own malloc arena in huge pages too (a glibc arena heap
+        // is at most 64 MiB; one segment's solve uses ~25 MiB).
+        AdviseHugePagesForThreadHeap(48u << 20);
+        work();
+      });
+    }
+    work();
+    for (std::thread& th : pool) th.join();
+    for (size_t k = 0; k < segs.size(); ++k) {
+      if (!results[k].ok()) return results[k].status();
+    }
   }
   // Stitch: in an overlap the weight moves linearly from one segment to the next.
   JointTrajectories3d out = *results[0];
@@ -112,6 +153,7 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   report->world_source = std::move(caller.world_source);
   report->warnings = std::move(caller.warnings);
   report->observations = report->filled = report->outliers = report->windows = 0;
+  if (!shared_lengths.empty()) report->warnings.push_back(shared_lengths);
   int plane_base = 0;
   for (size_t k = 0; k < segs.size(); ++k) {
     const JointTrajectories3d& r = *results[k];
@@ -137,17 +179,40 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
       out.times_s[f] = in.tracks->times_s[f];
     }
     const ReconstructionReport& rep = reports[k];
-    report->observations += rep.observations;
-    report->outliers += rep.outliers;
     report->windows += rep.windows;
-    const double c = static_cast<double>(rep.observations);
-    sum2 += rep.rms_reprojection_error_px * rep.rms_reprojection_error_px * c;
-    count += c;
     if (rep.termination == ReconstructionReport::Termination::kNoConvergence) report->termination = rep.termination;
     plane_base += static_cast<int>(rep.windows);
   }
   for (const FrameQuality& q : out.quality) report->filled += static_cast<size_t>(__builtin_popcount(q.filled_mask));
+  // Observations, outliers and the RMS of the stitched whole, each frame once
+  // (the segments' own reports count their overlaps twice).
+  const double outlier_px = std::max(5.0 * options.noise_px, options.robust_loss_px);
+  const Eigen::Matrix3d& R = in.camera.cam_from_world_rotation;
+  const Eigen::Vector3d& t = in.camera.cam_from_world_translation_m;
+  for (int f = 0; f < n; ++f) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      const Eigen::Vector2d& p = in.pixels[f][j];
+      if (!out.has_joint[j] || j == JointIndex(Joint::kMidHip) || std::isnan(p.x())) continue;
+      ++report->observations;
+      const Eigen::Vector3d c = R * out.positions[f][j] + t;
+      const Eigen::Vector2d q(in.camera.fx_px * c.x() / c.z() + in.camera.cx_px, in.camera.fy_px * c.y() / c.z() + in.camera.cy_px);
+      const double e2 = (q - p).squaredNorm();
+      if (!(std::sqrt(e2) <= outlier_px)) {
+        ++report->outliers;
+        continue;
+      }
+      sum2 += e2;
+      ++count;
+    }
+  }
   report->rms_reprojection_error_px = count > 0 ? std::sqrt(sum2 / count) : kNaN;
+  // The lengths of the whole: shared, or (given) the same in every segment.
+  report->thigh_m = reports[0].thigh_m;
+  report->shank_m = reports[0].shank_m;
+  std::vector<double> pelvis;
+  for (const ReconstructionReport& r : reports) pelvis.push_back(r.pelvis_width_m);
+  std::nth_element(pelvis.begin(), pelvis.begin() + static_cast<long>(pelvis.size() / 2), pelvis.end());
+  report->pelvis_width_m = pelvis[pelvis.size() / 2];  // The segments' median.
   report->message = std::to_string(segs.size()) + " segments of up to " + std::to_string(length) + " frames (" +
                     std::to_string(overlap) + " overlapping), solved on " + std::to_string(threads) + " threads; " +
                     reports[0].message;

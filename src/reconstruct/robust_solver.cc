@@ -37,6 +37,8 @@ constexpr double kThighSumRad = 20.0 * M_PI / 180.0;
 // Facing from the hips' left-right order needs them this far apart in the
 // image, in units of the pixel noise.
 constexpr double kHipOrderPx = 10.0;
+// Hips travelling slower than this (leg lengths a second) walk in place.
+constexpr double kInPlaceLegsPerSecond = 0.1;
 // Knees bent forwards beyond this are mirrored; flexion stays below 150 deg.
 constexpr double kForwardKneeDeg = 10.0;
 constexpr double kMaxKneeFlexion = 150.0 * M_PI / 180.0;
@@ -142,6 +144,9 @@ class RobustSolver {
   // two cues disagree.
   void InitialiseFacing(State* s);
   double MeanKneeFlexion(const State& s) const;
+  // The hips travel less than kInPlaceLegsPerSecond over the sequence (at
+  // least 2 s): walking in place, on a treadmill.
+  bool InPlace(const State& s) const;
   // Stage 0: the gross pose with the feet left out and stiff priors; stage 1: everything.
   double BuildAndSolve(State* s, ReconstructionReport* report, int stage);
   void InitialiseFeet(State* s) const;
@@ -187,14 +192,14 @@ class RobustSolver {
 void RobustSolver::Initialise() {
   State& s = state_;
   s.glob[model::kScale] = leg_;
-  s.glob[model::kThighRatio] = known_lengths_ ? in_.thigh_m / leg_ : 0.5;
+  s.glob[model::kThighRatio] = known_lengths_ ? in_.thigh_m / leg_ : in_.shared_thigh_ratio > 0 ? in_.shared_thigh_ratio : 0.5;
   s.glob[model::kHalfWidth] = kHalfPelvisPerLeg * leg_;
   s.glob[model::kToeLength] = kToePerLeg * leg_;
   s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
   s.glob[model::kAnkleHeight] = kAnkleHeightPerLeg * leg_;
   if (floor_scale_) {
     // Start from an average adult (1.75 m): the floor decides the rest.
-    s.glob[model::kScale] = leg_ = 0.491 * 1.75;
+    s.glob[model::kScale] = leg_ = in_.shared_scale > 0 ? in_.shared_scale : 0.491 * 1.75;
     s.glob[model::kHalfWidth] = kHalfPelvisPerLeg * leg_;
     s.glob[model::kToeLength] = kToePerLeg * leg_;
     s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
@@ -591,6 +596,14 @@ void RobustSolver::FindThighSum(State* s) const {
   s->thigh_sum_rad = sums[sums.size() / 2];
 }
 
+bool RobustSolver::InPlace(const State& s) const {
+  if (n_ < 2) return false;
+  const double dx = s.mid[n_ - 1][0] - s.mid[0][0], dz = s.mid[n_ - 1][2] - s.mid[0][2];
+  const double seconds = (n_ - 1) / in_.fps;
+  // Walking over ground covers a leg length in well under two seconds.
+  return std::hypot(dx, dz) < kInPlaceLegsPerSecond * leg_ * seconds && seconds > 2.0;
+}
+
 double RobustSolver::MeanKneeFlexion(const State& s) const {
   double sum = 0;
   int count = 0;
@@ -712,7 +725,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
         const int ka = win_.Index(f);
         const double w0 = win_.Weight(f), w1 = static_cast<double>(f + gap - ka * win_.step) / win_.step;
         if (w1 > 1.0) continue;
-        problem.AddResidualBlock(new model::AnkleSlipCost(model::AnkleSlip{w0, w1, side, inv_slip}),
+        problem.AddResidualBlock(new model::AnkleSlipCost(model::AnkleSlip{w0, w1, side, inv_slip, gap * dt}),
                                  slip_loss, s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
                                  s->leg[side][f + gap].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
       }
@@ -790,6 +803,16 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                                  new model::WindowPrior{inv_heading, tilt_mean, inv_tilt, inv_yaw, 1.0 / o_.floor_change_m}),
                              nullptr, s->win[k - 1].data(), s->win[k].data(), glob);
   }
+  // The ground under the stance feet: still, unless the hips stay in place
+  // while the legs walk (a treadmill), when the belt's velocity is found
+  // (1 m/s 1 sigma about still). Free for any walk it let a solve with the
+  // wrong limb lengths slide its stance feet (the demo walk at --height
+  // 1.75: 79 -> 85 mm).
+  const bool belt = feet && o_.stance_slip_m_s > 0 && InPlace(*s);
+  if (belt) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::BeltPrior, 2, kG>(new model::BeltPrior{1.0}),
+                             nullptr, glob);
+  }
   // The legs' splay: the windows' leg yaws keep near each leg's own mean,
   // free in both stages (fixed at zero in stage 0 it let the gross pose
   // settle with the legs turned the wrong way: docs/benchmarks.md).
@@ -860,8 +883,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   }
   // Globals: what is known stays fixed.
   std::vector<int> fixed;
-  if (known_lengths_) fixed = {model::kScale, model::kThighRatio};
-  else if (!floor_scale_) fixed = {model::kScale};
+  if (known_lengths_) {
+    fixed = {model::kScale, model::kThighRatio};
+  } else {
+    if (!floor_scale_ || in_.shared_scale > 0) fixed.push_back(model::kScale);
+    if (in_.shared_thigh_ratio > 0) fixed.push_back(model::kThighRatio);
+  }
   if (!feet || !in_.toe) fixed.push_back(model::kToeLength);
   if (!feet || !in_.heel) fixed.push_back(model::kHeelLength);
   if (!feet || (!in_.toe && !in_.heel)) {
@@ -870,6 +897,10 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   }
   if (!feet) fixed.push_back(model::kHalfWidth);
   if (!floor) fixed.push_back(model::kAnkleHeight);
+  if (!belt) {
+    fixed.push_back(model::kBeltX);
+    fixed.push_back(model::kBeltZ);
+  }
   if (!(o_.splay_deg > 0)) {
     fixed.push_back(model::kSplayLeft);
     fixed.push_back(model::kSplayRight);

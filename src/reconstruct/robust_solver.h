@@ -16,6 +16,10 @@ struct SolverInput {
   std::vector<std::array<Eigen::Vector2d, kNumJoints>> pixels;
   double fps = 30.0;
   double thigh_m = 0.0, shank_m = 0.0;  // Known lengths, or 0.
+  // With lengths free: when > 0, the leg's scale (metres, scale from the
+  // floor) and the thigh's part of it held at these, so that the segments
+  // of one subject share one set of lengths (robust_segments.cc).
+  double shared_scale = 0.0, shared_thigh_ratio = 0.0;
 };
 
 StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraModel& camera,

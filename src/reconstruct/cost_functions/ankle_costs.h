@@ -54,7 +54,8 @@ class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid,
   explicit AnkleSlipCost(const AnkleSlip& slip) : slip_(slip) {}
 
   uint32_t UsedEntries(int block) const override {
-    constexpr uint32_t kAll[7] = {All(kNumMid), All(kNumMid), All(2), All(2), 0u, 0u, kLegGlobals};
+    constexpr uint32_t kAll[7] = {All(kNumMid), All(kNumMid), All(2), All(2), 0u, 0u,
+                                  kLegGlobals | Bit(kBeltX) | Bit(kBeltZ)};
     return block == 4 || block == 5 ? LegWindowEntries(slip_.side) : kAll[block];
   }
 
@@ -66,7 +67,10 @@ class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid,
     a[1].Compute(p[1], p[3], p[4], p[5], slip_.w1, p[6], side);
     const double inv = slip_.inv_sigma;
     constexpr int kAxes[2] = {0, 2};  // Horizontal: x, z.
-    for (int row = 0; row < 2; ++row) residuals[row] = (a[1].ankle()[kAxes[row]] - a[0].ankle()[kAxes[row]]) * inv;
+    const int belt[2] = {kBeltX, kBeltZ};
+    for (int row = 0; row < 2; ++row) {
+      residuals[row] = (a[1].ankle()[kAxes[row]] - a[0].ankle()[kAxes[row]] - p[6][belt[row]] * slip_.dt_s) * inv;
+    }
     const double sign[2] = {-inv, inv};
     for (int f = 0; f < 2; ++f) {
       if (double* j = jacobians[f]) {  // mid
@@ -93,10 +97,11 @@ class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid,
       }
     }
     if (double* j = jacobians[6]) {
+      const int belt[2] = {kBeltX, kBeltZ};
       for (int row = 0; row < 2; ++row) {
         for (int g = 0; g < kNumGlobals; ++g) {
-          j[row * kNumGlobals + g] =
-              sign[1] * a[1].DGlobal(kAxes[row], g) + sign[0] * a[0].DGlobal(kAxes[row], g);
+          j[row * kNumGlobals + g] = g == belt[row] ? -slip_.dt_s * inv
+                                                    : sign[1] * a[1].DGlobal(kAxes[row], g) + sign[0] * a[0].DGlobal(kAxes[row], g);
         }
       }
     }

@@ -35,7 +35,11 @@ enum GlobalIndex {
   // round a bend), by 10-20 degrees on the turning walks here.
   kSplayLeft = 8,
   kSplayRight = 9,
-  kNumGlobals = 10
+  // The ground's horizontal velocity under a stance foot (m/s, world x and
+  // z): zero walking over ground, the belt's on a treadmill.
+  kBeltX = 10,
+  kBeltZ = 11,
+  kNumGlobals = 12
 };
 // kFloor: the stance ankle's height offset in the window (uneven or sloping floors).
 enum WindowIndex { kHeading = 0, kTiltLeft = 1, kTiltRight = 2, kYawLeft = 3, kYawRight = 4, kFloor = 5, kNumWindow = 6 };
@@ -376,18 +380,33 @@ struct PelvisPrior {
 // A stance ankle stays where it is: its horizontal displacement from a
 // frame to a later one, both between the windows a and b (at weights w0 and
 // w1 <= 1).
+// A stance ankle moves with the ground (still, or a treadmill's belt):
+// its horizontal displacement from a frame to one dt_s later, both between
+// the windows a and b (at weights w0 and w1 <= 1), less the ground's.
 struct AnkleSlip {
   double w0, w1;
   int side;
   double inv_sigma;
+  double dt_s;
   template <typename T>
   bool operator()(const T* mid0, const T* mid1, const T* leg0, const T* leg1, const T* wa, const T* wb, const T* glob,
                   T* r) const {
     const Frame<T> f0 = LegFrame(mid0, wa, wb, w0, side), f1 = LegFrame(mid1, wa, wb, w1, side);
     const Vec3<T> a0 = Ankle(Knee(Hip(mid0, f0, glob, side), f0, leg0, glob), f0, leg0, glob);
     const Vec3<T> a1 = Ankle(Knee(Hip(mid1, f1, glob, side), f1, leg1, glob), f1, leg1, glob);
-    r[0] = (a1[0] - a0[0]) * inv_sigma;
-    r[1] = (a1[2] - a0[2]) * inv_sigma;
+    r[0] = (a1[0] - a0[0] - glob[kBeltX] * dt_s) * inv_sigma;
+    r[1] = (a1[2] - a0[2] - glob[kBeltZ] * dt_s) * inv_sigma;
+    return true;
+  }
+};
+
+// Prior on the ground's velocity (zero: walking over ground).
+struct BeltPrior {
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* glob, T* r) const {
+    r[0] = glob[kBeltX] * inv_sigma;
+    r[1] = glob[kBeltZ] * inv_sigma;
     return true;
   }
 };

@@ -43,7 +43,7 @@ TEST(AnkleCosts, AnkleSlipMatchesAutodiff) {
   for (int side : {0, 1}) {
     for (unsigned seed : {1u, 2u, 3u}) {
       std::mt19937 rng(seed);
-      const AnkleSlip slip{0.3, 0.35, side, 40.0};
+      const AnkleSlip slip{0.3, 0.35, side, 40.0, 0.05};
       Params x{{Mid(rng), Mid(rng), Leg(rng), Leg(rng), Window(rng), Window(rng), kGlobals}};
       ceres::AutoDiffCostFunction<AnkleSlip, 2, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> reference(
           new AnkleSlip(slip));
