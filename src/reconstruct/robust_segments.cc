@@ -16,8 +16,8 @@ namespace gaitlift::reconstruct {
 namespace {
 
 // Long sequences are solved in overlapping segments (bounded memory, time
-// linear in length, segments in parallel); the overlaps are blended
-// linearly. Segment boundaries depend only on the frame count, so the
+// linear in length, segments in parallel); each overlap is cut where its
+// two segments agree best. Segment boundaries depend only on the frame count, so the
 // result does not depend on the number of threads.
 struct Segment {
   int begin = 0, end = 0;  // [begin, end) frames.
@@ -154,27 +154,34 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   report->warnings = std::move(caller.warnings);
   report->observations = report->filled = report->outliers = report->windows = 0;
   if (!shared_lengths.empty()) report->warnings.push_back(shared_lengths);
+  // Stitch: each overlap is cut at the frame where its two segments' joints
+  // agree best, so every frame is one segment's rigid pose (a blend of two
+  // poses that disagree shortens the limbs between them).
   int plane_base = 0;
   for (size_t k = 0; k < segs.size(); ++k) {
     const JointTrajectories3d& r = *results[k];
     const Segment& g = segs[k];
-    const int blend_from = k > 0 ? g.begin : g.begin;
-    const int blend_to = k > 0 ? std::min(segs[k - 1].end, g.end) : g.begin;
-    for (int f = g.begin; f < g.end; ++f) {
-      const size_t i = static_cast<size_t>(f - g.begin);
-      double w = 1.0;
-      if (f < blend_to) w = static_cast<double>(f - blend_from + 1) / (blend_to - blend_from + 1);
-      for (int j = 0; j < kNumJoints; ++j) {
-        if (w >= 1.0) {
-          out.positions[f][j] = r.positions[i][j];
-        } else {
-          out.positions[f][j] = (1 - w) * out.positions[f][j] + w * r.positions[i][j];
+    int from = g.begin;
+    if (k > 0) {
+      const JointTrajectories3d& prev = *results[k - 1];
+      double best = INFINITY;
+      for (int f = g.begin; f < std::min(segs[k - 1].end, g.end); ++f) {
+        double worst = 0;
+        for (int j = 0; j < kNumJoints; ++j) {
+          if (!out.has_joint[j]) continue;
+          worst = std::max(worst, (prev.positions[f - segs[k - 1].begin][j] - r.positions[f - g.begin][j]).norm());
+        }
+        if (worst < best) {
+          best = worst;
+          from = f;
         }
       }
-      if (w >= 0.5) {
-        out.quality[f] = r.quality[i];
-        out.quality[f].plane_id = r.quality[i].plane_id + plane_base;
-      }
+    }
+    for (int f = from; f < g.end; ++f) {
+      const size_t i = static_cast<size_t>(f - g.begin);
+      out.positions[f] = r.positions[i];
+      out.quality[f] = r.quality[i];
+      out.quality[f].plane_id = r.quality[i].plane_id + plane_base;
       out.frames[f] = in.tracks->frames[f];
       out.times_s[f] = in.tracks->times_s[f];
     }

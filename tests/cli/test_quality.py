@@ -136,3 +136,22 @@ class RealTrackerOutput(CliTestCase):
         with open(self.dir / "j.csv") as f:
             frames = [int(r["frame"]) for r in csv.DictReader(f)]
         self.assertEqual((frames[0], frames[-1]), (170, 200))
+
+
+class SharedLengths(CliTestCase):
+    def test_segments_of_a_long_walk_share_one_set_of_limb_lengths(self):
+        # 70 s at 60 fps, solved in 20 s segments with the lengths free (scale from the floor).
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--noise-px", "1",
+                         "--repeat-to", "4200", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
+        self.assertEqual(rc, 0, err)
+        rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
+                           self.dir / "j.csv", "--segment", "20")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("segments share their median", err)
+        with open(self.dir / "j.csv") as f:
+            rows = list(csv.DictReader(f))
+        def length(r, a, b):
+            return sum((float(r[f"{a}_{c}"]) - float(r[f"{b}_{c}"])) ** 2 for c in "xyz") ** 0.5
+        for a, b in (("LHip", "LKnee"), ("RKnee", "RAnkle")):
+            values = [length(r, a, b) for r in rows]
+            self.assertLess(max(values) - min(values), 1e-5, (a, b))  # One length over every segment and seam.
