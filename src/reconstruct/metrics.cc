@@ -24,7 +24,7 @@ Eigen::Matrix3Xd Align(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to)
 }
 
 struct Accum {
-  double sum = 0, sum_rr = 0, sum_pa = 0;
+  double sum = 0, sum_rr = 0, sum_pa = 0, sum_wa = 0;
   size_t n = 0, n_rr = 0;
   JointErrors Finish() const {
     JointErrors e;
@@ -32,6 +32,7 @@ struct Accum {
     if (n) {
       e.mpjpe_mm = 1000.0 * sum / static_cast<double>(n);
       e.pa_mpjpe_mm = 1000.0 * sum_pa / static_cast<double>(n);
+      e.wa_mpjpe_mm = 1000.0 * sum_wa / static_cast<double>(n);
     }
     if (n_rr) e.root_relative_mm = 1000.0 * sum_rr / static_cast<double>(n_rr);
     return e;
@@ -60,6 +61,9 @@ StatusOr<EvalResult> Evaluate(const JointTrajectories3d& truth, const JointTraje
   for (size_t f = 0; f < estimate.num_frames(); ++f) est_index[estimate.frames[f]] = f;
   std::array<Accum, kNumJoints> per;
   Accum all;
+  // Every compared pair, for the one rigid alignment of the whole sequence.
+  std::vector<Eigen::Vector3d> pairs_t, pairs_e;
+  std::vector<int> pairs_j;
   for (size_t ft = 0; ft < truth.num_frames(); ++ft) {
     const auto it = est_index.find(truth.frames[ft]);
     if (it == est_index.end()) continue;
@@ -83,6 +87,9 @@ StatusOr<EvalResult> Evaluate(const JointTrajectories3d& truth, const JointTraje
     const Eigen::Vector3d root_t = Root(truth, ft), root_e = Root(estimate, fe);
     const bool roots = !root_t.array().isNaN().any() && !root_e.array().isNaN().any();
     for (size_t k = 0; k < both.size(); ++k) {
+      pairs_t.push_back(T.col(k));
+      pairs_e.push_back(E.col(k));
+      pairs_j.push_back(both[k]);
       const double e = (E.col(k) - T.col(k)).norm();
       const double e_pa = (E_pa.col(k) - T.col(k)).norm();
       for (Accum* a : {&per[both[k]], &all}) {
@@ -102,6 +109,21 @@ StatusOr<EvalResult> Evaluate(const JointTrajectories3d& truth, const JointTraje
                            ", estimate " + std::to_string(estimate.frames.front()) + ".." +
                            std::to_string(estimate.frames.back()) + ")");
   }
+  if (!pairs_t.empty()) {
+    Eigen::Matrix3Xd T(3, pairs_t.size()), E(3, pairs_e.size());
+    for (size_t k = 0; k < pairs_t.size(); ++k) {
+      T.col(k) = pairs_t[k];
+      E.col(k) = pairs_e[k];
+    }
+    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+    if (pairs_t.size() >= 3) M = Eigen::umeyama(E, T, false);
+    else M.topRightCorner<3, 1>() = T.rowwise().mean() - E.rowwise().mean();
+    for (size_t k = 0; k < pairs_t.size(); ++k) {
+      const double e = (M.topLeftCorner<3, 3>() * E.col(k) + M.topRightCorner<3, 1>() - T.col(k)).norm();
+      per[pairs_j[k]].sum_wa += e;
+      all.sum_wa += e;
+    }
+  }
   for (int j : joints) r.per_joint[j] = per[j].Finish();
   r.overall = all.Finish();
   return r;
@@ -111,11 +133,11 @@ std::string FormatEvalTable(const EvalResult& r) {
   std::string out;
   auto row = [&](const std::string& name, const JointErrors& e) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "%-8s %10.2f %14.2f %12.2f %8zu\n", name.c_str(), e.mpjpe_mm, e.root_relative_mm,
-                  e.pa_mpjpe_mm, e.count);
+    std::snprintf(buf, sizeof buf, "%-8s %10.2f %14.2f %12.2f %12.2f %8zu\n", name.c_str(), e.mpjpe_mm,
+                  e.root_relative_mm, e.pa_mpjpe_mm, e.wa_mpjpe_mm, e.count);
     out += buf;
   };
-  out += "joint     MPJPE mm  root-rel. mm  PA-MPJPE mm    count\n";
+  out += "joint     MPJPE mm  root-rel. mm  PA-MPJPE mm  WA-MPJPE mm    count\n";
   for (int j = 0; j < kNumJoints; ++j) {
     if (r.evaluated[j]) row(std::string(kJointNames[j]), r.per_joint[j]);
   }
@@ -134,6 +156,7 @@ std::string FormatEvalJson(const EvalResult& r) {
     j["mpjpe_mm"] = num(e.mpjpe_mm);
     j["root_relative_mpjpe_mm"] = num(e.root_relative_mm);
     j["pa_mpjpe_mm"] = num(e.pa_mpjpe_mm);
+    j["wa_mpjpe_mm"] = num(e.wa_mpjpe_mm);
     j["count"] = e.count;
     return j;
   };

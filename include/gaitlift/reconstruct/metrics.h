@@ -1,5 +1,6 @@
 // Accuracy of estimated joints against ground truth: MPJPE, root-relative
-// MPJPE and Procrustes-aligned PA-MPJPE, in millimetres, per joint and overall.
+// MPJPE, Procrustes-aligned PA-MPJPE and world-aligned WA-MPJPE, in
+// millimetres, per joint and overall.
 #pragma once
 
 #include <array>
@@ -13,6 +14,7 @@ struct JointErrors {
   double mpjpe_mm = kNaN;           // Mean Euclidean error.
   double root_relative_mm = kNaN;   // After subtracting each file's root (mid-hip) per frame.
   double pa_mpjpe_mm = kNaN;        // After a per-frame similarity (Procrustes) alignment.
+  double wa_mpjpe_mm = kNaN;        // After one rigid alignment (rotation, translation) of the whole sequence.
   size_t count = 0;                 // Joint-frames compared.
 };
 

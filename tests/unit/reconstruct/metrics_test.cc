@@ -53,6 +53,29 @@ TEST(Metrics, ProcrustesRemovesRotationAndScale) {
   EXPECT_NEAR(r->overall.pa_mpjpe_mm, 0.0, 1e-6);
 }
 
+TEST(Metrics, WorldAlignmentIsOneRigidMotionForTheWholeSequence) {
+  const JointTrajectories3d truth = Walk(20);
+  JointTrajectories3d est = truth;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (auto& row : est.positions) {
+    for (auto& p : row) p = R * p + Eigen::Vector3d(0.5, 0, -1);
+  }
+  auto r = Evaluate(truth, est);
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(r->overall.mpjpe_mm, 100.0);
+  EXPECT_NEAR(r->overall.wa_mpjpe_mm, 0.0, 1e-6);
+  // A depth error that changes from frame to frame is not one rigid motion,
+  // and no scale is taken out: WA-MPJPE keeps it, PA-MPJPE does not.
+  JointTrajectories3d drift = truth;
+  for (size_t f = 0; f < drift.num_frames(); ++f) {
+    for (auto& p : drift.positions[f]) p *= 1.0 + 0.01 * static_cast<double>(f % 2);
+  }
+  auto d = Evaluate(truth, drift);
+  ASSERT_TRUE(d.ok());
+  EXPECT_GT(d->overall.wa_mpjpe_mm, 1.0);
+  EXPECT_NEAR(d->overall.pa_mpjpe_mm, 0.0, 1e-6);
+}
+
 TEST(Metrics, CountsMissingAndUsesCommonFramesOnly) {
   const JointTrajectories3d truth = Walk(10);
   JointTrajectories3d est = Walk(12);
