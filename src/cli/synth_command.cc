@@ -157,6 +157,8 @@ Command AddSynthCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--radius", args->path.radius_m, "--path circle: radius in metres (negative turns right)")
       ->capture_default_str();
+  sub->add_flag("!--no-lean", args->path.lean,
+                "--path circle: keep the walker upright (by default it leans into the bend, atan(v^2 / (g r)))");
   sub->add_option("--hip-width", args->path.hip_width_m,
                   "Move the legs along the pelvis axis so the hip joints are this far apart (m; 0 = as recorded):\n"
                   "other skeletons and trackers put \"the hip\" elsewhere")

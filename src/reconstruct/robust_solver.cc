@@ -37,6 +37,10 @@ constexpr double kThighSumRad = 20.0 * M_PI / 180.0;
 // Facing from the hips' left-right order needs them this far apart in the
 // image, in units of the pixel noise.
 constexpr double kHipOrderPx = 10.0;
+constexpr double kGravity = 9.81;  // m/s^2
+constexpr double kMaxLeanRad = 15.0 * M_PI / 180.0;
+// Normalised units (leg length 1) in metres, for physical rates: an average leg.
+constexpr double kLegPerUnitM = 0.87;
 // Hips travelling slower than this (leg lengths a second) walk in place.
 constexpr double kInPlaceLegsPerSecond = 0.1;
 // Knees bent forwards beyond this are mirrored; flexion stays below 150 deg.
@@ -147,6 +151,9 @@ class RobustSolver {
   // The hips travel less than kInPlaceLegsPerSecond over the sequence (at
   // least 2 s): walking in place, on a treadmill.
   bool InPlace(const State& s) const;
+  // Each window's lean into its turn, atan(speed x turn rate / g), from the
+  // mid-hip's path and the windows' headings.
+  std::vector<double> Leans(const State& s) const;
   // Stage 0: the gross pose with the feet left out and stiff priors; stage 1: everything.
   double BuildAndSolve(State* s, ReconstructionReport* report, int stage);
   void InitialiseFeet(State* s) const;
@@ -596,6 +603,21 @@ void RobustSolver::FindThighSum(State* s) const {
   s->thigh_sum_rad = sums[sums.size() / 2];
 }
 
+std::vector<double> RobustSolver::Leans(const State& s) const {
+  std::vector<double> lean(win_.count, 0.0);
+  const double metres = known_lengths_ || floor_scale_ ? 1.0 : kLegPerUnitM;
+  for (int k = 0; k < win_.count; ++k) {
+    const int a = std::max(0, k - 1), b = std::min(win_.count - 1, k + 1);
+    const int fa = std::min(a * win_.step, n_ - 1), fb = std::min(b * win_.step, n_ - 1);
+    if (fb <= fa) continue;
+    const double seconds = (fb - fa) / in_.fps;
+    const double speed = std::hypot(s.mid[fb][0] - s.mid[fa][0], s.mid[fb][2] - s.mid[fa][2]) * metres / seconds;
+    const double turn = (s.win[b][model::kHeading] - s.win[a][model::kHeading]) / ((b - a) * win_.step / in_.fps);
+    lean[k] = std::clamp(std::atan(speed * turn / kGravity), -kMaxLeanRad, kMaxLeanRad);
+  }
+  return lean;
+}
+
 bool RobustSolver::InPlace(const State& s) const {
   if (n_ < 2) return false;
   const double dx = s.mid[n_ - 1][0] - s.mid[0][0], dz = s.mid[n_ - 1][2] - s.mid[0][2];
@@ -795,12 +817,17 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   const double inv_yaw = 1.0 / (stiff * o_.leg_yaw_deg * M_PI / 180.0);
   const double inv_pelvis = 1.0 / (stiff * o_.pelvis_yaw_deg * M_PI / 180.0);
   const double inv_roll = 1.0 / (stiff * o_.pelvis_roll_deg * M_PI / 180.0);
+  // Walking round a bend the body leans into it (the centripetal
+  // acceleration over gravity), which tilts the inner leg in and the outer
+  // one out: each window's lean from the previous stage's speed and turn.
+  const std::vector<double> lean = stage > 0 ? Leans(*s) : std::vector<double>(win_.count, 0.0);
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::TiltPrior, 5, kW, kG>(
-                               new model::TiltPrior{tilt_mean, inv_tilt, inv_yaw}),
+                               new model::TiltPrior{tilt_mean, inv_tilt, inv_yaw, lean[0]}),
                            nullptr, s->win[0].data(), glob);
   for (int k = 1; k < win_.count; ++k) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 6, kW, kW, kG>(
-                                 new model::WindowPrior{inv_heading, tilt_mean, inv_tilt, inv_yaw, 1.0 / o_.floor_change_m}),
+                                 new model::WindowPrior{inv_heading, tilt_mean, inv_tilt, inv_yaw, 1.0 / o_.floor_change_m,
+                                                        lean[k]}),
                              nullptr, s->win[k - 1].data(), s->win[k].data(), glob);
   }
   // The ground under the stance feet: still, unless the hips stay in place

@@ -11,6 +11,8 @@
 namespace gaitlift::synth {
 namespace {
 
+constexpr double kGravity = 9.81;  // m/s^2
+
 // Portable Gaussian and uniform draws (std::normal_distribution differs
 // between standard libraries; these give the same tracks everywhere).
 class Rng {
@@ -228,6 +230,16 @@ JointTrajectories3d LayOnPath(const JointTrajectories3d& recorded, const PathOpt
   const double r = path.radius_m;
   const Eigen::Vector3d centre = start + r * l;
   JointTrajectories3d out = truth;
+  // Progress along the recorded direction, and its rate over about half a second.
+  const size_t n = truth.num_frames();
+  std::vector<double> progress(n);
+  for (size_t f = 0; f < n; ++f) progress[f] = (truth.at(f, Joint::kMidHip) - start).dot(d);
+  auto speed = [&](size_t f) {
+    const double dt = n > 1 && std::isfinite(truth.times_s[1] - truth.times_s[0]) ? truth.times_s[1] - truth.times_s[0] : 1.0 / 30.0;
+    const size_t half = std::max<size_t>(1, static_cast<size_t>(0.25 / dt));
+    const size_t a = f > half ? f - half : 0, b = std::min(n - 1, f + half);
+    return b > a ? (progress[b] - progress[a]) / (static_cast<double>(b - a) * dt) : 0.0;
+  };
   for (size_t f = 0; f < truth.num_frames(); ++f) {
     // The frame's progress along the recorded direction sets its arc angle;
     // its joints keep their offsets from the point reached, turned with the
@@ -251,6 +263,18 @@ JointTrajectories3d LayOnPath(const JointTrajectories3d& recorded, const PathOpt
       const Eigen::Vector3d tangent_j = std::cos(tj) * d + std::sin(tj) * l;
       const Eigen::Vector3d at_j = centre + r * (std::sin(tj) * d - std::cos(tj) * l);
       out.positions[f][j] = at_j + (p - start).dot(l) * up.cross(tangent_j) + p.y() * up;
+    }
+    if (path.lean) {
+      // Leaning left (a left turn, r > 0) turns the frame about its tangent
+      // by minus the lean angle.
+      const double v = speed(f);
+      const double lean = std::atan(v * v / (kGravity * r));
+      Eigen::Vector3d pivot = out.at(f, Joint::kMidHip);
+      pivot.y() = 0.0;
+      const Eigen::Matrix3d turn = Eigen::AngleAxisd(-lean, tangent).toRotationMatrix();
+      for (int j = 0; j < kNumJoints; ++j) {
+        if (!out.positions[f][j].array().isNaN().any()) out.positions[f][j] = pivot + turn * (out.positions[f][j] - pivot);
+      }
     }
     if (path.kind == PathOptions::Kind::kCirclePlanted) {
       // The limbs their recorded lengths again, from the hip down.

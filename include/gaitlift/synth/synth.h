@@ -42,6 +42,10 @@ struct PathOptions {
   // planted, and the legs turn against the pelvis through a stance as they
   // do walking round a bend.
   double radius_m = 1.5;
+  // On a circle the walker leans into the bend, by atan(v^2 / (g r)) at its
+  // speed v (the centripetal acceleration over gravity), about the path's
+  // tangent through the ground under the hips.
+  bool lean = true;
   // Other skeletons put "the hip" elsewhere: when > 0, each leg is moved
   // rigidly along the pelvis's left-right axis so that the hip joints are
   // this far apart in every frame (limb lengths unchanged).

@@ -287,11 +287,12 @@ struct HeadingFollowsTravel {
 // and on the leg yaws (about the legs' splay).
 struct WindowPrior {
   double inv_sigma_heading, tilt_mean_rad, inv_sigma_tilt, inv_sigma_yaw, inv_sigma_floor_change;
+  double lean_rad = 0.0;  // Window b's lean into its turn (positive: to the left), which tilts the legs apart.
   template <typename T>
   bool operator()(const T* a, const T* b, const T* glob, T* r) const {
     r[0] = (b[kHeading] - a[kHeading]) * inv_sigma_heading;
-    r[1] = (b[kTiltLeft] - tilt_mean_rad) * inv_sigma_tilt;
-    r[2] = (b[kTiltRight] - tilt_mean_rad) * inv_sigma_tilt;
+    r[1] = (b[kTiltLeft] - (tilt_mean_rad - lean_rad)) * inv_sigma_tilt;
+    r[2] = (b[kTiltRight] - (tilt_mean_rad + lean_rad)) * inv_sigma_tilt;
     r[3] = (b[kYawLeft] - glob[kSplayLeft]) * inv_sigma_yaw;
     r[4] = (b[kYawRight] + glob[kSplayRight]) * inv_sigma_yaw;
     r[5] = (b[kFloor] - a[kFloor]) * inv_sigma_floor_change;
@@ -313,10 +314,11 @@ struct StanceWidth {
 
 struct TiltPrior {
   double tilt_mean_rad, inv_sigma_tilt, inv_sigma_yaw;
+  double lean_rad = 0.0;  // As WindowPrior's, for the first window.
   template <typename T>
   bool operator()(const T* a, const T* glob, T* r) const {
-    r[0] = (a[kTiltLeft] - tilt_mean_rad) * inv_sigma_tilt;
-    r[1] = (a[kTiltRight] - tilt_mean_rad) * inv_sigma_tilt;
+    r[0] = (a[kTiltLeft] - (tilt_mean_rad - lean_rad)) * inv_sigma_tilt;
+    r[1] = (a[kTiltRight] - (tilt_mean_rad + lean_rad)) * inv_sigma_tilt;
     r[2] = (a[kYawLeft] - glob[kSplayLeft]) * inv_sigma_yaw;
     r[3] = (a[kYawRight] + glob[kSplayRight]) * inv_sigma_yaw;
     r[4] = a[kFloor] * 1e3;  // The first window sets the floor; the global ankle height absorbs it.

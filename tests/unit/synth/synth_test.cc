@@ -286,8 +286,20 @@ TEST(SynthPath, CircleKeepsEachFrameRigidAndFollowsTheRadius) {
     PathOptions path;
     path.kind = PathOptions::Kind::kCircle;
     path.radius_m = radius;
+    path.lean = false;
     WalkGeometry g;
     const JointTrajectories3d loop = LayOnPath(walk, path, &g);
+    // Leaning into the bend puts the hips over a point nearer the centre than the feet.
+    path.lean = true;
+    const JointTrajectories3d leaning = LayOnPath(walk, path);
+    ExpectSameLimbs(walk, leaning);
+    const size_t mid = walk.num_frames() / 2;
+    auto from_axis = [&](const JointTrajectories3d& t, Joint j) {
+      Eigen::Vector3d v = t.at(mid, j) - g.middle_m;
+      v.y() = 0;
+      return v.norm();
+    };
+    EXPECT_LT(from_axis(leaning, Joint::kMidHip) - from_axis(loop, Joint::kMidHip), -0.02) << radius;
     ExpectSameLimbs(walk, loop);
     const Eigen::Vector3d d = WalkingDirection(walk);
     const Eigen::Vector3d start = walk.at(0, Joint::kMidHip);
