@@ -39,6 +39,7 @@ constexpr double kThighSumRad = 20.0 * M_PI / 180.0;
 constexpr double kHipOrderPx = 10.0;
 constexpr double kGravity = 9.81;  // m/s^2
 constexpr double kMaxLeanRad = 15.0 * M_PI / 180.0;
+constexpr double kLeanMinTravelM = 0.15;  // In half a second: slower walkers are not taken to lean.
 // Normalised units (leg length 1) in metres, for physical rates: an average leg.
 constexpr double kLegPerUnitM = 0.87;
 // Hips travelling slower than this (leg lengths a second) walk in place.
@@ -152,7 +153,7 @@ class RobustSolver {
   // least 2 s): walking in place, on a treadmill.
   bool InPlace(const State& s) const;
   // Each window's lean into its turn, atan(speed x turn rate / g), from the
-  // mid-hip's path and the windows' headings.
+  // mid-hip's path half a second either side of the window's centre.
   std::vector<double> Leans(const State& s) const;
   // Stage 0: the gross pose with the feet left out and stiff priors; stage 1: everything.
   double BuildAndSolve(State* s, ReconstructionReport* report, int stage);
@@ -604,15 +605,21 @@ void RobustSolver::FindThighSum(State* s) const {
 }
 
 std::vector<double> RobustSolver::Leans(const State& s) const {
+  // The turn from the hips' path, half a second before and after each
+  // window's centre (the windows' headings swing at the ends of a sequence).
   std::vector<double> lean(win_.count, 0.0);
   const double metres = known_lengths_ || floor_scale_ ? 1.0 : kLegPerUnitM;
+  const int half = std::max(2, static_cast<int>(std::lround(0.5 * in_.fps)));
+  const double seconds = half / in_.fps;
   for (int k = 0; k < win_.count; ++k) {
-    const int a = std::max(0, k - 1), b = std::min(win_.count - 1, k + 1);
-    const int fa = std::min(a * win_.step, n_ - 1), fb = std::min(b * win_.step, n_ - 1);
-    if (fb <= fa) continue;
-    const double seconds = (fb - fa) / in_.fps;
-    const double speed = std::hypot(s.mid[fb][0] - s.mid[fa][0], s.mid[fb][2] - s.mid[fa][2]) * metres / seconds;
-    const double turn = (s.win[b][model::kHeading] - s.win[a][model::kHeading]) / ((b - a) * win_.step / in_.fps);
+    const int c = k * win_.step, a = c - half, b = c + half;
+    if (a < 0 || b >= n_) continue;
+    const double x1 = s.mid[c][0] - s.mid[a][0], z1 = s.mid[c][2] - s.mid[a][2];
+    const double x2 = s.mid[b][0] - s.mid[c][0], z2 = s.mid[b][2] - s.mid[c][2];
+    const double d1 = std::hypot(x1, z1) * metres, d2 = std::hypot(x2, z2) * metres;
+    if (d1 < kLeanMinTravelM || d2 < kLeanMinTravelM) continue;  // Too slow to lean.
+    const double turn = std::remainder(std::atan2(x2, z2) - std::atan2(x1, z1), 2 * M_PI) / seconds;
+    const double speed = 0.5 * (d1 + d2) / seconds;
     lean[k] = std::clamp(std::atan(speed * turn / kGravity), -kMaxLeanRad, kMaxLeanRad);
   }
   return lean;
