@@ -41,6 +41,7 @@ add_subdirectory(exporters)
 add_subdirectory(src/synth)
 add_subdirectory(src/vision)
 add_subdirectory(src/cli)
+add_subdirectory(src/python)
 
 if(GAITLIFT_BUILD_TESTS)
   enable_testing()

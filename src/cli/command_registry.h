@@ -30,4 +30,5 @@ Command AddCalibrateCommand(CLI::App& app);
 Command AddRenderBoardCommand(CLI::App& app);
 Command AddTrackCommand(CLI::App& app);
 Command AddPreviewCommand(CLI::App& app);
+Command AddBatchCommand(CLI::App& app);
 }  // namespace gaitlift::cli

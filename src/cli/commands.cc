@@ -22,6 +22,7 @@ constexpr const char* kDescription =
     "  gaitlift track walk.avi -o tracks.csv\n"
     "  gaitlift preview joints.csv --camera camera.yaml --tracks tracks.csv --video walk.avi -o preview/\n"
     "  gaitlift diff golden.bvh new.bvh --tol-rot 0.01\n"
+    "  gaitlift batch clips.csv -o out/ --jobs 2\n"
     "\n"
     "Exit codes: 0 success; 1 a difference (diff); 2 bad usage or bad input; 3 an internal error or a\n"
     "missing image plugin; 4 the fit is not a walking person (the quality gate of convert and reconstruct:\n"
@@ -37,7 +38,7 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   const std::vector<Command> commands = {AddConvertCommand(app), AddReconstructCommand(app), AddRetargetCommand(app),
                                          AddDiffCommand(app), AddImportCommand(app), AddTrackCommand(app),
                                          AddCalibrateCommand(app), AddPreviewCommand(app), AddSynthCommand(app),
-                                         AddEvalCommand(app), AddRenderBoardCommand(app)};
+                                         AddEvalCommand(app), AddRenderBoardCommand(app), AddBatchCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

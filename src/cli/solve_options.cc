@@ -168,8 +168,7 @@ StatusOr<Tracks2d> SelectFrames(const Tracks2d& tracks, const std::string& range
   return out;
 }
 
-StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ostream& err,
-                                       reconstruct::ReconstructionReport* report) {
+Status PrepareSolveOptions(SolveArgs& a) {
   a.options.solver = a.solver == "ga" ? reconstruct::SolverKind::kGa : reconstruct::SolverKind::kRobust;
   a.options.ceres_minimiser = a.minimiser == "ceres";
   if (a.thigh_m > 0 || a.shank_m > 0) {
@@ -180,7 +179,36 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   if (a.height_m != 0) a.options.height_m = a.height_m;
   a.options.normalise = a.normalise;
   a.options.num_threads = a.threads > 0 ? a.threads : CoreCount();
-  GAITLIFT_RETURN_IF_ERROR(a.options.Validate());
+  return a.options.Validate();
+}
+
+StatusOr<JointTrajectories3d> SolveTracks(Tracks2d tracks, const camera::CameraModel& cam, const SolveArgs& a,
+                                          const std::string& name, SolveOutcome* outcome,
+                                          const reconstruct::ProgressCallback& progress) {
+  if (!a.frames.empty()) {
+    GAITLIFT_ASSIGN_OR_RETURN(tracks, SelectFrames(tracks, a.frames, name));
+  }
+  outcome->swaps = RepairSwaps(&tracks, a.keep_swaps);
+  auto joints = reconstruct::ReconstructLegs(tracks, cam, a.options, &outcome->report, progress);
+  if (!joints.ok()) return joints.status().WithPrefix(name);
+  const reconstruct::QualityReport& q = outcome->report.quality;
+  if (!q.passed()) {
+    std::string more = q.failures.size() > 1 ? " (and " + std::to_string(q.failures.size() - 1) + " more: " : "";
+    for (size_t k = 1; k < q.failures.size(); ++k) more += (k > 1 ? "; " : "") + q.failures[k];
+    if (!more.empty()) more += ")";
+    if (!a.force) {
+      return QualityGateFailed(name + ": quality gate: " + q.failures[0] + more +
+                               "; the tracks do not fit one walking person seen by this camera (check the camera file, "
+                               "--fps and that one person is tracked), or --force to write anyway");
+    }
+    outcome->forced = name + ": quality gate failed, written anyway (--force): " + q.failures[0] + more;
+  }
+  return joints;
+}
+
+StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ostream& err,
+                                       reconstruct::ReconstructionReport* report) {
+  GAITLIFT_RETURN_IF_ERROR(PrepareSolveOptions(a));
   {
     // A large input's working set from the heap, in huge pages (heap.h).
     std::error_code size_error;
@@ -191,33 +219,20 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   std::vector<std::string> warnings;
   GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, LoadTracks(a.tracks, a.format, a.keypoints, a.joint_map, a.fps,
                                                          cam.image_width_px, cam.image_height_px, &warnings, nullptr));
-  if (!a.frames.empty()) {
-    GAITLIFT_ASSIGN_OR_RETURN(tracks, SelectFrames(tracks, a.frames, a.tracks));
-  }
-  const std::string swaps = RepairSwaps(&tracks, a.keep_swaps);
   Progress progress{a.quiet, "reconstruct: segments solved"};
-  auto joints = reconstruct::ReconstructLegs(tracks, cam, a.options, report, std::ref(progress));
-  if (!joints.ok()) return joints.status().WithPrefix(a.tracks);
-  const reconstruct::QualityReport& q = report->quality;
-  if (!a.quiet || !q.passed()) {
+  SolveOutcome outcome;
+  auto joints = SolveTracks(std::move(tracks), cam, a, a.tracks, &outcome, std::ref(progress));
+  *report = outcome.report;
+  const bool failed_gate = !joints.ok() && joints.status().code() == StatusCode::kQualityGate;
+  if (!a.quiet || failed_gate || !outcome.forced.empty()) {
     for (const std::string& w : warnings) err << "warning: " << w << "\n";
     for (const std::string& w : report->warnings) err << "warning: " << w << "\n";
   }
-  if (!a.quiet) {
-    if (!swaps.empty()) out << swaps << "\n";
-    out << report->BriefReport() << "\n" << q.Summary() << "\n";
+  if (!a.quiet && (joints.ok() || failed_gate)) {
+    if (!outcome.swaps.empty()) out << outcome.swaps << "\n";
+    out << report->BriefReport() << "\n" << report->quality.Summary() << "\n";
   }
-  if (!q.passed()) {
-    std::string more = q.failures.size() > 1 ? " (and " + std::to_string(q.failures.size() - 1) + " more: " : "";
-    for (size_t k = 1; k < q.failures.size(); ++k) more += (k > 1 ? "; " : "") + q.failures[k];
-    if (!more.empty()) more += ")";
-    if (!a.force) {
-      return QualityGateFailed(a.tracks + ": quality gate: " + q.failures[0] + more +
-                               "; the tracks do not fit one walking person seen by this camera (check the camera file, "
-                               "--fps and that one person is tracked), or --force to write anyway");
-    }
-    err << "warning: " << a.tracks << ": quality gate failed, written anyway (--force): " << q.failures[0] << more << "\n";
-  }
+  if (!outcome.forced.empty()) err << "warning: " << outcome.forced << "\n";
   return joints;
 }
 

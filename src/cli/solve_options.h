@@ -31,9 +31,30 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* args);
 // Threads for "0: one per core" (at least 1).
 int CoreCount();
 
+// The solver options from the arguments (--solver, lengths, threads), validated.
+Status PrepareSolveOptions(SolveArgs& args);
+
+// What a solve says besides its joints.
+struct SolveOutcome {
+  reconstruct::ReconstructionReport report;
+  std::string swaps;   // The swap repair's line ("" when none).
+  std::string forced;  // The quality gate's failure when --force wrote anyway ("" otherwise).
+};
+
+// The solve of `convert` and `reconstruct` on tracks already read (`name`
+// says whose, in messages): --frames, swap repair, the solve, the quality
+// gate (a Status of code kQualityGate unless --force). The Python bindings
+// call it too, so that they give the command line's numbers.
+StatusOr<JointTrajectories3d> SolveTracks(Tracks2d tracks, const camera::CameraModel& camera, const SolveArgs& args,
+                                          const std::string& name, SolveOutcome* outcome,
+                                          const reconstruct::ProgressCallback& progress = {});
+
 // Reads tracks and camera, solves, prints the summary; returns the joints.
 StatusOr<JointTrajectories3d> RunSolve(SolveArgs& args, std::ostream& out, std::ostream& err,
                                        reconstruct::ReconstructionReport* report);
+
+// Frames FIRST:LAST (inclusive frame numbers) of `tracks`.
+StatusOr<Tracks2d> SelectFrames(const Tracks2d& tracks, const std::string& range, const std::string& name);
 
 StatusOr<camera::CameraModel> LoadCamera(const std::string& path);
 
