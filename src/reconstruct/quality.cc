@@ -10,6 +10,8 @@ namespace {
 
 bool Seen(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
 
+constexpr double kMediansPerOutlier = 3.0;
+
 // The q-quantile of v (v reordered); NaN when empty.
 double Quantile(std::vector<double>* v, double q) {
   if (v->empty()) return kNaN;
@@ -74,6 +76,7 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
     return true;
   };
   double sum2 = 0;
+  std::vector<double> residuals;
   // Each leg's limbs, apparent length (pixels times depth over focal length) per frame.
   std::vector<double> limb[2][2];
   const size_t n = std::min(joints.num_frames(), pixels.size());
@@ -87,7 +90,7 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
       // A point the fit puts behind the camera is as far off as it gets.
       const double e2 = p.array().isNaN().any() || !project(p, &px, &depth) ? 1e12 : (px - pixels[f][j]).squaredNorm();
       sum2 += std::min(e2, 1e12);
-      if (std::sqrt(e2) > outlier_px) ++q.outliers;
+      residuals.push_back(std::sqrt(e2));
     }
     Eigen::Vector2d mid_px;
     double depth = 0;
@@ -103,6 +106,15 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
     }
   }
   q.rms_all_px = q.points ? std::sqrt(sum2 / static_cast<double>(q.points)) : 0.0;
+  // Tracks noisier than --noise-px says (a 4 px detector with the default 1)
+  // are not outliers for it: the distance grows to three times the median
+  // residual (for Gaussian noise, the median is 1.18 sigma), and what is
+  // far from the fit everywhere shows in the RMS instead.
+  if (!residuals.empty()) {
+    std::vector<double> r = residuals;
+    q.outlier_px = std::max(outlier_px, kMediansPerOutlier * Quantile(&r, 0.5));
+  }
+  for (double e : residuals) q.outliers += e > q.outlier_px;
   // The long end of each limb's apparent lengths (broadside, straight),
   // left against right, where both were seen often enough to tell.
   double ratio[2] = {1.0, 1.0};
@@ -121,7 +133,7 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
   const double fraction = static_cast<double>(q.outliers) / static_cast<double>(q.points);
   if (fraction > o.max_outlier_fraction) {
     q.failures.push_back("outlier fraction " + FormatFixed(fraction, 3) + " (" + std::to_string(q.outliers) + " of " +
-                         std::to_string(q.points) + " points further than " + FormatFixed(outlier_px, 1) +
+                         std::to_string(q.points) + " points further than " + FormatFixed(q.outlier_px, 1) +
                          " px from the fit) is above " + FormatFixed(o.max_outlier_fraction, 2));
   }
   if (q.rms_all_px > o.max_rms_px * unit) {

@@ -51,12 +51,20 @@ class QualityGate(CliTestCase):
         self.assertIn("a walking person", out)
         self.assertTrue((self.dir / "j.csv").exists())
 
+    def test_tracks_noisier_than_said_pass(self):
+        # A 4 px detector with the default --noise-px 1 is noisy, not a non-walker.
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "n4.csv", "--noise-px", "4", "-q")
+        self.assertEqual(rc, 0, err)
+        rc, out, err = run("reconstruct", self.dir / "n4.csv", "--camera", self.dir / "n4.camera.yaml", "-o",
+                           self.dir / "j.csv", "--thigh", "0.45", "--shank", "0.45")
+        self.assertEqual(rc, 0, err)
+
     def test_random_points_are_refused(self):
         rng = random.Random(3)
         rows = [[r[0], r[1]] + [f"{rng.uniform(0, 640):.3f}" if self.header[i].endswith("_x") else
                                 f"{rng.uniform(0, 480):.3f}" if self.header[i].endswith("_y") else r[i]
                                 for i in range(2, len(r))] for r in self.rows]
-        self.assertRefused(self.tracks("random.csv", rows), must_contain=["outlier fraction"])
+        self.assertRefused(self.tracks("random.csv", rows), must_contain=["RMS reprojection"])
 
     def test_shuffled_frames_are_refused(self):
         points = [r[2:] for r in self.rows]
@@ -80,7 +88,7 @@ class QualityGate(CliTestCase):
 
     def test_an_impossible_frame_rate_is_refused(self):
         rows = [[r[0], ""] + r[2:] for r in self.rows]
-        self.assertRefused(self.tracks("notime.csv", rows), "--fps", "100000", must_contain=["outlier fraction"])
+        self.assertRefused(self.tracks("notime.csv", rows), "--fps", "100000", must_contain=["RMS reprojection"])
 
     def test_force_writes_with_a_warning(self):
         points = [r[2:] for r in self.rows]

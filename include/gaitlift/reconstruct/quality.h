@@ -5,7 +5,8 @@
 // including those the robust loss set aside, so that a fit which explains
 // only part of its input does not look good:
 // - the RMS reprojection error (pixels) and the fraction of points further
-//   than the outlier distance from the fit;
+//   than the outlier distance from the fit (the solver's, or three times the
+//   median residual where the tracks are noisier than --noise-px says);
 // - the left and right legs' apparent lengths (each limb's long end over
 //   the sequence, in metres at the subject's depth): a person's legs agree,
 //   to within perspective and the pelvis's width;
@@ -36,7 +37,7 @@ struct QualityOptions {
 struct QualityReport {
   size_t points = 0;           // Observations of the frames solved.
   size_t outliers = 0;         // Of them, further than outlier_px from the fit.
-  double outlier_px = 0.0;     // The distance that makes an outlier.
+  double outlier_px = 0.0;     // The distance that made an outlier (pixels).
   double rms_all_px = 0.0;     // Over all of them.
   double thigh_ratio = 1.0;    // Longer / shorter apparent thigh (1 when a leg is missing).
   double shank_ratio = 1.0;
