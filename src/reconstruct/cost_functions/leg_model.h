@@ -243,6 +243,19 @@ struct Equal {
   }
 };
 
+// Gaussian prior pulling an N-vector towards fixed values (a frame towards
+// its legs one gait cycle away, as the previous stage found them).
+template <int N>
+struct Toward {
+  std::array<double, N> target;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* a, T* r) const {
+    for (int i = 0; i < N; ++i) r[i] = (a[i] - target[i]) * inv_sigma;
+    return true;
+  }
+};
+
 // The two thighs swing in antiphase about the pelvis's posture: their angles
 // sum to about mean_rad. One thigh mirrored forwards/backwards breaks this.
 struct ThighSum {

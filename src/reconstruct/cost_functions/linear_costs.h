@@ -56,6 +56,24 @@ class EqualCost final : public ceres::SizedCostFunction<N, N, N> {
   Equal<N> e_;
 };
 
+template <int N>
+class TowardCost final : public ceres::SizedCostFunction<N, N> {
+ public:
+  explicit TowardCost(const Toward<N>& t) : t_(t) {}
+  bool Evaluate(const double* const* p, double* r, double** jacobians) const override {
+    t_(p[0], r);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      for (int row = 0; row < N; ++row) {
+        for (int c = 0; c < N; ++c) jacobians[0][row * N + c] = row == c ? t_.inv_sigma : 0.0;
+      }
+    }
+    return true;
+  }
+
+ private:
+  Toward<N> t_;
+};
+
 class ZeroPriorCost final : public ceres::SizedCostFunction<1, kNumMid>, public DependsOnEntries {
  public:
   explicit ZeroPriorCost(const ZeroPrior& z) : z_(z) {}

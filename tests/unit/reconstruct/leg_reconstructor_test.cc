@@ -98,9 +98,11 @@ TEST(RobustSolver, OwnMinimiserStopsAtCeresOptimum) {
       if (own->has_joint[j]) worst = std::max(worst, (own->positions[f][j] - ref->positions[f][j]).norm());
     }
   }
-  // Both stop at a relative cost change of 1e-5; the legs' splay (a
-  // sequence-wide angle the data hold loosely) leaves them up to ~2 mm apart.
-  EXPECT_LT(worst, 2e-3) << "m";
+  // This 120 fps walk is solved at 30 fps, then at its full rate, each
+  // stopping at a relative cost change of 1e-4; the legs' splay (a
+  // sequence-wide angle the data hold loosely) leaves them up to ~5 mm apart
+  // (the walk's MPJPE is ~20 mm).
+  EXPECT_LT(worst, 6e-3) << "m";
   EXPECT_NEAR(own_report.rms_reprojection_error_px, ceres_report.rms_reprojection_error_px, 1e-3);
   EXPECT_EQ(own_report.outliers, ceres_report.outliers);
 }
