@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gaitlift/camera/camera_model.h"
+#include "calib_formats.h"
 #include "gaitlift/core/text.h"
 
 namespace gaitlift::camera {
@@ -222,15 +223,38 @@ StatusOr<CameraModel> ParseCamera(const std::string& text, const std::string& na
   }
 }
 
-StatusOr<CameraModel> ReadCameraFile(const std::string& path) {
+StatusOr<CameraModel> ReadCameraFile(const std::string& path, const std::string& camera_name, CameraFileInfo* info) {
   GAITLIFT_ASSIGN_OR_RETURN(std::string text, ReadFileToString(path, 16u << 20));
+  if (HasUtf8Bom(text)) text = text.substr(3);
   const std::string lower = ToLower(path);
+  const std::string_view t = Trim(std::string_view(text));
+  // The form from the name, else from the text.
+  const bool qca = EndsWith(lower, ".qca.txt") || EndsWith(lower, ".qca") ||
+                   (t.rfind("<?xml", 0) == 0 && t.find("<calibration") != std::string_view::npos);
+  const bool toml = EndsWith(lower, ".toml") || (!qca && !t.empty() && t.front() == '[');
+  if (qca) return ParseQca(text, path, camera_name, info);
+  if (toml) return ParseCalibToml(text, path, camera_name, info);
   bool json = EndsWith(lower, ".json");
-  if (!json && !EndsWith(lower, ".yaml") && !EndsWith(lower, ".yml")) {
-    const std::string_view t = Trim(HasUtf8Bom(text) ? std::string_view(text).substr(3) : std::string_view(text));
-    json = !t.empty() && t.front() == '{';
+  const bool yaml = EndsWith(lower, ".yaml") || EndsWith(lower, ".yml") || t.rfind("%YAML", 0) == 0;
+  if (!json && !yaml) json = !t.empty() && t.front() == '{';
+  if (!camera_name.empty()) {
+    return InvalidArgument("--camera-name " + camera_name + ": " + path + " is an OpenCV camera file, which holds one camera");
   }
-  return ParseCamera(text, path, json);
+  auto cam = ParseCamera(text, path, json);
+  if (!cam.ok() && !json && !yaml) {
+    // Neither named nor shaped as a known form: say which are accepted.
+    const std::string first(Trim(t.substr(0, std::min<size_t>(t.find_first_of("\r\n"), 40))));
+    return InvalidArgument(path + ": not a camera file gaitlift reads (found '" + first + "'); accepted: OpenCV YAML or "
+                           "JSON (image_width, image_height, camera_matrix, distortion_coefficients[, rotation_matrix|rvec, "
+                           "translation|tvec]), a Pose2Sim / Sports2D / anipose / FreeMoCap Calib.toml ([cam_XX] with size, "
+                           "matrix, distortions, rotation, translation), a Qualisys .qca.txt, or 'paper'");
+  }
+  if (cam.ok() && info) {
+    info->format = json ? "OpenCV JSON" : "OpenCV YAML";
+    info->camera.clear();
+    info->cameras.clear();
+  }
+  return cam;
 }
 
 StatusOr<std::string> FormatCameraYaml(const CameraModel& cam, const std::string& comment) {

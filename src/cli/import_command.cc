@@ -8,7 +8,7 @@ namespace gaitlift::cli {
 
 Command AddImportCommand(CLI::App& app) {
   struct Args {
-    std::string input, output, camera;
+    std::string input, output, camera, camera_name;
     std::string format = "auto", keypoints = "auto", joint_map;
     double fps = 30.0;
     bool quiet = false;
@@ -23,6 +23,7 @@ Command AddImportCommand(CLI::App& app) {
   sub->add_option("input", args->input, "Tracker output: file or folder")->required();
   sub->add_option("-o,--output", args->output, "Tracks CSV to write")->required();
   sub->add_option("--camera", args->camera, "Camera file: its image size turns MediaPipe's normalised coordinates into pixels");
+  AddCameraNameOption(sub, &args->camera_name);
   AddImportOptions(sub, &args->format, &args->keypoints, &args->joint_map, &args->fps);
   AddKeepSwapsFlag(sub, &args->keep_swaps);
   sub->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
@@ -30,7 +31,7 @@ Command AddImportCommand(CLI::App& app) {
             GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->output, {args->input, args->camera}, "-o"));
             int w = 0, h = 0;
             if (!args->camera.empty()) {
-              GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(args->camera));
+              GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(args->camera, args->camera_name));
               w = cam.image_width_px;
               h = cam.image_height_px;
             }

@@ -14,10 +14,34 @@
 #include "progress.h"
 
 namespace gaitlift::cli {
+namespace {
+// Points may lie this part of the image's size outside it (detectors
+// extrapolate a leg leaving the frame); this part of them further out means
+// the tracks belong to another camera.
+constexpr double kImageMargin = 0.05;
+constexpr double kFarPointsAllowed = 0.05;
+}  // namespace
 
-StatusOr<camera::CameraModel> LoadCamera(const std::string& path) {
+StatusOr<camera::CameraModel> LoadCamera(const std::string& path, const std::string& camera_name, std::string* note) {
   if (path == "paper") return camera::PaperCamera();
-  return camera::ReadCameraFile(path);
+  camera::CameraFileInfo info;
+  GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, camera::ReadCameraFile(path, camera_name, &info));
+  if (note) {
+    note->clear();
+    if (!info.camera.empty()) {
+      *note = "camera '" + info.camera + "' of " + path + " (" + info.format + ", " + std::to_string(info.cameras.size()) +
+              (info.cameras.size() == 1 ? " camera" : " cameras") +
+              (camera_name.empty() && info.cameras.size() > 1 ? "; --camera-name picks another" : "") + ")" +
+              (cam.has_extrinsics ? "; its Z-up world turned Y-up, floor at y = 0" : "");
+    }
+  }
+  return cam;
+}
+
+void AddCameraNameOption(CLI::App* sub, std::string* camera_name) {
+  sub->add_option("--camera-name", *camera_name,
+                  "Which camera of a file that holds several (a Calib.toml section such as cam_01, a Qualisys "
+                  "serial); default the first");
 }
 
 void AddImportOptions(CLI::App* sub, std::string* format, std::string* keypoints, std::string* joint_map, double* fps) {
@@ -67,9 +91,10 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   AddImportOptions(sub, &a->format, &a->keypoints, &a->joint_map, &a->fps);
   AddKeepSwapsFlag(sub, &a->keep_swaps);
   sub->add_option("--camera", a->camera,
-                  "Camera file (OpenCV YAML/JSON or Tsai form) or 'paper'; with extrinsics the output is in its "
-                  "world frame")
+                  "Camera file: OpenCV YAML/JSON (or the Tsai form), a Pose2Sim / Sports2D / anipose / FreeMoCap\n"
+                  "Calib.toml, a Qualisys .qca.txt, or 'paper'; with extrinsics the output is in its world frame")
       ->required();
+  AddCameraNameOption(sub, &a->camera_name);
   sub->add_option("--frames", a->frames, "Solve only these frames, FIRST:LAST (inclusive frame numbers), e.g. 170:200");
   sub->add_flag("--force", a->force,
                 "Write the result even when the quality gate finds it is not a walking person (the measures are\n"
@@ -182,9 +207,50 @@ Status PrepareSolveOptions(SolveArgs& a) {
   return a.options.Validate();
 }
 
+Status CheckTracksInImage(const Tracks2d& tracks, const camera::CameraModel& cam, const std::string& name,
+                          std::vector<std::string>* warnings) {
+  const double w = cam.image_width_px, h = cam.image_height_px;
+  const double mx = kImageMargin * w, my = kImageMargin * h;
+  size_t points = 0, outside = 0, far = 0;
+  double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
+  for (const auto& row : tracks.points) {
+    for (const Observation2d& o : row) {
+      if (!o.valid()) continue;
+      ++points;
+      lo_x = std::min(lo_x, o.x_px);
+      hi_x = std::max(hi_x, o.x_px);
+      lo_y = std::min(lo_y, o.y_px);
+      hi_y = std::max(hi_y, o.y_px);
+      // Pixel centres run from 0 to size - 1; a detector may place a point a little beyond.
+      const bool in = o.x_px >= -0.5 && o.x_px <= w - 0.5 && o.y_px >= -0.5 && o.y_px <= h - 0.5;
+      const bool near = o.x_px >= -mx && o.x_px <= w + mx && o.y_px >= -my && o.y_px <= h + my;
+      outside += !in;
+      far += !near;
+    }
+  }
+  const auto size = [](double a, double b) { return std::to_string(static_cast<long long>(std::ceil(a))) + "x" +
+                                                    std::to_string(static_cast<long long>(std::ceil(b))); };
+  const std::string image = std::to_string(cam.image_width_px) + "x" + std::to_string(cam.image_height_px);
+  if (far > kFarPointsAllowed * static_cast<double>(points)) {
+    return InvalidArgument(name + ": " + std::to_string(far) + " of " + std::to_string(points) +
+                           " points lie more than 5 % outside the camera's " + image + " image (the tracks span x " +
+                           FormatFixed(lo_x, 0) + " to " + FormatFixed(hi_x, 0) + ", y " + FormatFixed(lo_y, 0) + " to " +
+                           FormatFixed(hi_y, 0) + ", an image of at least " + size(hi_x + 1, hi_y + 1) +
+                           "): these tracks were made with another camera; give its calibration");
+  }
+  if (outside > 0 && warnings) {
+    warnings->push_back(name + ": " + std::to_string(outside) + " of " + std::to_string(points) +
+                        " points lie outside the camera's " + image + " image (x " + FormatFixed(lo_x, 0) + " to " +
+                        FormatFixed(hi_x, 0) + ", y " + FormatFixed(lo_y, 0) + " to " + FormatFixed(hi_y, 0) +
+                        "); kept as observed");
+  }
+  return Status::Ok();
+}
+
 StatusOr<JointTrajectories3d> SolveTracks(Tracks2d tracks, const camera::CameraModel& cam, const SolveArgs& a,
                                           const std::string& name, SolveOutcome* outcome,
                                           const reconstruct::ProgressCallback& progress) {
+  GAITLIFT_RETURN_IF_ERROR(CheckTracksInImage(tracks, cam, name, &outcome->warnings));
   if (!a.frames.empty()) {
     GAITLIFT_ASSIGN_OR_RETURN(tracks, SelectFrames(tracks, a.frames, name));
   }
@@ -215,7 +281,8 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
     const std::uintmax_t input_bytes = std::filesystem::file_size(a.tracks, size_error);
     if (!size_error) ConfigureHeapForInput(static_cast<std::size_t>(input_bytes));
   }
-  GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera));
+  std::string camera_note;
+  GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera, a.camera_name, &camera_note));
   std::vector<std::string> warnings;
   GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, LoadTracks(a.tracks, a.format, a.keypoints, a.joint_map, a.fps,
                                                          cam.image_width_px, cam.image_height_px, &warnings, nullptr));
@@ -226,9 +293,11 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   const bool failed_gate = !joints.ok() && joints.status().code() == StatusCode::kQualityGate;
   if (!a.quiet || failed_gate || !outcome.forced.empty()) {
     for (const std::string& w : warnings) err << "warning: " << w << "\n";
+    for (const std::string& w : outcome.warnings) err << "warning: " << w << "\n";
     for (const std::string& w : report->warnings) err << "warning: " << w << "\n";
   }
   if (!a.quiet && (joints.ok() || failed_gate)) {
+    if (!camera_note.empty()) out << camera_note << "\n";
     if (!outcome.swaps.empty()) out << outcome.swaps << "\n";
     out << report->BriefReport() << "\n" << report->quality.Summary() << "\n";
   }

@@ -12,7 +12,7 @@
 namespace gaitlift::cli {
 
 struct SolveArgs {
-  std::string tracks, camera;
+  std::string tracks, camera, camera_name;
   std::string solver = "robust";
   std::string minimiser = "own";
   double thigh_m = 0, shank_m = 0, height_m = 0;
@@ -39,7 +39,13 @@ struct SolveOutcome {
   reconstruct::ReconstructionReport report;
   std::string swaps;   // The swap repair's line ("" when none).
   std::string forced;  // The quality gate's failure when --force wrote anyway ("" otherwise).
+  std::vector<std::string> warnings;  // About the input (points outside the image).
 };
+
+// Tracks for another camera (more than 5 % of the points more than 5 %
+// outside its image) are bad input; points a little outside, a warning.
+Status CheckTracksInImage(const Tracks2d& tracks, const camera::CameraModel& camera, const std::string& name,
+                          std::vector<std::string>* warnings);
 
 // The solve of `convert` and `reconstruct` on tracks already read (`name`
 // says whose, in messages): --frames, swap repair, the solve, the quality
@@ -56,7 +62,14 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& args, std::ostream& out, std::
 // Frames FIRST:LAST (inclusive frame numbers) of `tracks`.
 StatusOr<Tracks2d> SelectFrames(const Tracks2d& tracks, const std::string& range, const std::string& name);
 
-StatusOr<camera::CameraModel> LoadCamera(const std::string& path);
+// A camera file (any form camera::ReadCameraFile reads) or 'paper';
+// `camera_name` picks one of a file's cameras. `note` (may be null) gets one
+// line saying which camera of which form was read, for files that hold
+// several or a Z-up world ("" for OpenCV files).
+StatusOr<camera::CameraModel> LoadCamera(const std::string& path, const std::string& camera_name = "",
+                                         std::string* note = nullptr);
+// --camera-name, for the commands that read a camera.
+void AddCameraNameOption(CLI::App* sub, std::string* camera_name);
 
 // The tracker-format options (--format, --keypoints, --joint-map, --fps) and the reading.
 struct ImportArgs;

@@ -17,7 +17,7 @@ namespace gaitlift::cli {
 namespace {
 
 struct SynthArgs {
-  std::string mocap, camera = "paper", output, truth, camera_out, units, video;
+  std::string mocap, camera = "paper", camera_name, output, truth, camera_out, units, video;
   synth::SynthOptions options;
   synth::CameraPlacement placement;
   synth::PathOptions path;
@@ -53,7 +53,7 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
     else if (const auto v = ParseDouble(u); v && *v > 0 && std::isfinite(*v)) mo.metres_per_unit = *v;
     else return InvalidArgument("--units: '" + a.units + "' is not m, cm, inch, cmu or a number of metres per unit");
   }
-  GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera));
+  GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera, a.camera_name));
   GAITLIFT_ASSIGN_OR_RETURN(bvh::Document doc, bvh::ReadBvh(a.mocap));
   synth::MocapReport mocap_report;
   auto recorded = synth::MocapToJoints(doc, mo, &mocap_report);
@@ -69,15 +69,48 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
     cam = synth::PlaceCamera(cam, walk, a.placement);
     cam_path = a.camera_out.empty() ? DefaultCameraOut(a.output) : a.camera_out;
     GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(cam_path, {a.mocap, a.camera, a.output}, "camera output"));
-    GAITLIFT_ASSIGN_OR_RETURN(std::string yaml,
-                              camera::FormatCameraYaml(cam, "camera placed by gaitlift synth beside " + a.mocap));
-    files.push_back({cam_path, yaml});
   }
   synth::SynthReport report;
   GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, synth::SynthesiseTracks(*truth, cam, a.options, &report));
   if (report.observations == 0) {
     return FailedPrecondition("no joint is visible from this camera (all " + std::to_string(report.offscreen) +
                               " points are outside the image or behind it); check the camera pose or --distance");
+  }
+  std::string grown;
+  if (placed && a.options.keep_offscreen) {
+    // Points kept outside the image: a wider sensor with the same lens, its
+    // image grown (and the pixels shifted) so that every point lies on it.
+    double lo_x = 0, lo_y = 0, hi_x = cam.image_width_px - 1.0, hi_y = cam.image_height_px - 1.0;
+    for (const auto& row : tracks.points) {
+      for (const Observation2d& o : row) {
+        if (!o.valid()) continue;
+        lo_x = std::min(lo_x, o.x_px);
+        lo_y = std::min(lo_y, o.y_px);
+        hi_x = std::max(hi_x, o.x_px);
+        hi_y = std::max(hi_y, o.y_px);
+      }
+    }
+    const double dx = std::ceil(-lo_x), dy = std::ceil(-lo_y);
+    if (dx > 0 || dy > 0 || hi_x > cam.image_width_px - 1.0 || hi_y > cam.image_height_px - 1.0) {
+      for (auto& row : tracks.points) {
+        for (Observation2d& o : row) {
+          if (!o.valid()) continue;
+          o.x_px += dx;
+          o.y_px += dy;
+        }
+      }
+      cam.cx_px += dx;
+      cam.cy_px += dy;
+      cam.image_width_px = static_cast<int>(std::ceil(hi_x + dx)) + 1;
+      cam.image_height_px = static_cast<int>(std::ceil(hi_y + dy)) + 1;
+      grown = " (--keep-offscreen: its image grown to " + std::to_string(cam.image_width_px) + "x" +
+              std::to_string(cam.image_height_px) + " so that every point lies on it)";
+    }
+  }
+  if (placed) {
+    GAITLIFT_ASSIGN_OR_RETURN(std::string yaml,
+                              camera::FormatCameraYaml(cam, "camera placed by gaitlift synth beside " + a.mocap + grown));
+    files.push_back({cam_path, yaml});
   }
   files.insert(files.begin(), PendingFile{a.output, io::FormatTracksCsv(tracks)});
   if (!a.truth.empty()) files.push_back({a.truth, io::FormatJointsCsv(*truth)});
@@ -100,7 +133,7 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
     out << "  camera: " << (a.placement.pitch_deg == 0 ? std::string("level") : "pitched " + FormatFixed(a.placement.pitch_deg, 1) + " deg down")
         << ", " << FormatFixed(a.placement.distance_m, 2) << " m from the middle of the walk, yaw "
         << FormatFixed(a.placement.yaw_deg, 1) << " deg to the walking direction, centre (" << FormatFixed(c.x(), 3)
-        << ", " << FormatFixed(c.y(), 3) << ", " << FormatFixed(c.z(), 3) << ") m; written to " << cam_path
+        << ", " << FormatFixed(c.y(), 3) << ", " << FormatFixed(c.z(), 3) << ") m; written to " << cam_path << grown
         << "\n";
   }
   out << "  points: " << report.observations << " observed, " << report.offscreen << " outside the image, "
@@ -127,6 +160,7 @@ Command AddSynthCommand(CLI::App& app) {
   sub->add_option("--camera", args->camera,
                   "Camera file (OpenCV YAML/JSON or Tsai form), or 'paper' for the paper's 640x480 camera")
       ->capture_default_str();
+  AddCameraNameOption(sub, &args->camera_name);
   sub->add_option("-o,--output", args->output, "Tracks CSV to write")->required();
   sub->add_option("--truth", args->truth, "Also write the 3D ground-truth joints CSV (metres)");
   sub->add_option("--video", args->video,

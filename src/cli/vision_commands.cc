@@ -113,7 +113,7 @@ Command AddCalibrateCommand(CLI::App& app) {
 
 Command AddRenderBoardCommand(CLI::App& app) {
   struct Args {
-    std::string camera, output;
+    std::string camera, camera_name, output;
     BoardArgs board;
     int views = 20;
     bool quiet = false;
@@ -123,13 +123,14 @@ Command AddRenderBoardCommand(CLI::App& app) {
       "render-board",
       "Render board views seen by a known camera (its distortion applied) as PNG files: a test bench for calibrate.\n"
       "Example: gaitlift render-board --camera camera.yaml -o views/ --board 9x6 --square 0.03 --views 20");
-  sub->add_option("--camera", args->camera, "Camera file (OpenCV YAML/JSON or Tsai form) or 'paper'")->required();
+  sub->add_option("--camera", args->camera, "Camera file (OpenCV YAML/JSON, Tsai form, Calib.toml, .qca.txt) or 'paper'")->required();
+  AddCameraNameOption(sub, &args->camera_name);
   sub->add_option("-o,--output", args->output, "Folder to write view_NN.png into")->required();
   AddBoardOptions(sub, &args->board);
   sub->add_option("--views", args->views, "Number of views")->capture_default_str()->check(CLI::Range(1, 200));
   sub->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
   return {sub, [args](std::ostream& out, std::ostream&) -> StatusOr<int> {
-            GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(args->camera));
+            GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(args->camera, args->camera_name));
             GAITLIFT_ASSIGN_OR_RETURN(const VisionApi* v, LoadVision());
             GAITLIFT_ASSIGN_OR_RETURN(vision::BoardSpec board, Board(*v, args->board));
             std::error_code ec;
@@ -193,7 +194,7 @@ Command AddTrackCommand(CLI::App& app) {
 
 Command AddPreviewCommand(CLI::App& app) {
   struct Args {
-    std::string joints, camera, tracks, video, output;
+    std::string joints, camera, camera_name, tracks, video, output;
     bool no_video = false, quiet = false;
   };
   auto args = std::make_shared<Args>();
@@ -205,13 +206,14 @@ Command AddPreviewCommand(CLI::App& app) {
       "Example: gaitlift preview joints.csv --camera camera.yaml --tracks tracks.csv --video walk.avi -o preview/");
   sub->add_option("joints", args->joints, "Joints CSV (from reconstruct or convert --joints-out)")->required();
   sub->add_option("--camera", args->camera, "The camera the joints were reconstructed with")->required();
+  AddCameraNameOption(sub, &args->camera_name);
   sub->add_option("--tracks", args->tracks, "Tracks CSV to draw the tracked points from");
   sub->add_option("--video", args->video, "Video to draw over (frame numbers index its frames)");
   sub->add_option("-o,--output", args->output, "Folder to write into")->required();
   sub->add_flag("--no-video", args->no_video, "PNGs only");
   sub->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
-  return {sub, [args](std::ostream& out, std::ostream&) -> StatusOr<int> {
-            GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(args->camera));
+  return {sub, [args](std::ostream& out, std::ostream& err) -> StatusOr<int> {
+            GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(args->camera, args->camera_name));
             GAITLIFT_ASSIGN_OR_RETURN(JointTrajectories3d joints, io::ReadJointsCsv(args->joints, nullptr));
             std::optional<Tracks2d> tracks;
             if (!args->tracks.empty()) {
@@ -224,6 +226,7 @@ Command AddPreviewCommand(CLI::App& app) {
             o.write_video = !args->no_video;
             GAITLIFT_ASSIGN_OR_RETURN(vision::PreviewFiles f,
                                       v->write_preview(args->output, cam, joints, tracks ? &*tracks : nullptr, o));
+            for (const std::string& w : f.warnings) err << "warning: " << w << "\n";
             if (!args->quiet) {
               out << "preview: " << joints.num_frames() << " frames\n";
               for (const std::string& p : {f.video, f.contact_sheet, f.angles, f.trajectories}) {

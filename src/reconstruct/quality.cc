@@ -11,6 +11,7 @@ namespace {
 bool Seen(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
 
 constexpr double kMediansPerOutlier = 3.0;
+constexpr double kReferenceDiagonalPx = 800.0;  // A 640x480 image.
 
 // The q-quantile of v (v reordered); NaN when empty.
 double Quantile(std::vector<double>* v, double q) {
@@ -125,7 +126,8 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
   }
   q.thigh_ratio = ratio[0];
   q.shank_ratio = ratio[1];
-  const double unit = std::max(1.0, noise_px);
+  const double unit = std::max(1.0, noise_px) *
+                      std::max(1.0, std::hypot(camera.image_width_px, camera.image_height_px) / kReferenceDiagonalPx);
   if (q.points == 0) {
     q.failures.push_back("no observed point falls in the frames solved");
     return q;

@@ -17,6 +17,8 @@
 namespace gaitlift::vision {
 namespace {
 
+constexpr double kSizeTolerance = 0.05;  // Video and camera image sizes this far apart are the same camera.
+
 const cv::Scalar kLeft(255, 160, 40), kRight(40, 60, 255), kText(235, 235, 235);  // BGR: left blue, right red.
 
 cv::Point Px(const Eigen::Vector2d& p) { return cv::Point(static_cast<int>(std::lround(p.x() * 16)), static_cast<int>(std::lround(p.y() * 16))); }
@@ -194,10 +196,28 @@ StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::Ca
   GAITLIFT_RETURN_IF_ERROR(joints.Validate());
   const size_t n = joints.num_frames();
   if (n == 0) return InvalidArgument("preview: the joints file has no frames");
+  PreviewFiles files;
+  cv::VideoCapture cap;
+  if (!o.video.empty()) {
+    if (!std::filesystem::is_regular_file(o.video)) return IoError(o.video + ": no such file (--video)");
+    if (!OpenVideo(&cap, o.video)) return InvalidArgument(o.video + ": OpenCV cannot open this video (--video)");
+    // The video must be the camera's: a few percent apart is padding (codecs
+    // round 1080 up to 1088), more is another camera or a rescaled video.
+    const int vw = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH)), vh = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+    const std::string sizes = "the video is " + std::to_string(vw) + "x" + std::to_string(vh) + ", the camera's image " +
+                              std::to_string(cam.image_width_px) + "x" + std::to_string(cam.image_height_px);
+    const double rw = static_cast<double>(vw) / cam.image_width_px, rh = static_cast<double>(vh) / cam.image_height_px;
+    if (vw > 0 && vh > 0 && (std::abs(rw - 1) > kSizeTolerance || std::abs(rh - 1) > kSizeTolerance)) {
+      return InvalidArgument(o.video + ": " + sizes + ": not this camera's video (calibrate the camera that filmed it, or "
+                             "give its calibration)");
+    }
+    if (vw != cam.image_width_px || vh != cam.image_height_px) {
+      files.warnings.push_back(o.video + ": " + sizes + " (a few pixels of padding); frames are drawn at the camera's size");
+    }
+  }
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec || !std::filesystem::is_directory(out_dir)) return IoError(out_dir + ": cannot create the output folder");
-  PreviewFiles files;
   const std::filesystem::path dir(out_dir);
   files.video = o.write_video ? (dir / "preview.avi").string() : "";
   files.contact_sheet = (dir / "contact_sheet.png").string();
@@ -207,11 +227,6 @@ StatusOr<PreviewFiles> WritePreview(const std::string& out_dir, const camera::Ca
   std::map<long long, size_t> track_row;
   if (tracks) {
     for (size_t i = 0; i < tracks->num_frames(); ++i) track_row[tracks->frames[i]] = i;
-  }
-  cv::VideoCapture cap;
-  if (!o.video.empty()) {
-    if (!std::filesystem::is_regular_file(o.video)) return IoError(o.video + ": no such file (--video)");
-    if (!OpenVideo(&cap, o.video)) return InvalidArgument(o.video + ": OpenCV cannot open this video (--video)");
   }
   double fps = 30.0;
   if (n > 1 && std::isfinite(joints.times_s[0]) && std::isfinite(joints.times_s[n - 1]) && joints.times_s[n - 1] > joints.times_s[0]) {

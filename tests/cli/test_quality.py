@@ -73,8 +73,15 @@ class QualityGate(CliTestCase):
         self.assertRefused(self.tracks("shuffled.csv", rows))
 
     def test_one_leg_three_times_the_other_is_refused(self):
+        # Far enough that the long leg stays in the image (else it is tracks for another camera: exit 2).
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "far.csv", "--noise-px", "1",
+                         "--distance", "14", "-q")
+        self.assertEqual(rc, 0, err)
+        with open(self.dir / "far.csv") as f:
+            far = list(csv.reader(f))[1:]
+        self.camera = self.dir / "far.camera.yaml"
         rows = []
-        for r in self.rows:
+        for r in far:
             r = list(r)
             if r[self.col["LHip_x"]]:
                 hx, hy = float(r[self.col["LHip_x"]]), float(r[self.col["LHip_y"]])

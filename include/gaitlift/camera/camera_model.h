@@ -47,11 +47,22 @@ struct CameraModel {
   bool InImage(const Eigen::Vector2d& pixel) const;
 };
 
+// What a camera file held and which of its cameras was read.
+struct CameraFileInfo {
+  std::string format;                // "OpenCV YAML", "OpenCV JSON", "Calib.toml", "Qualisys .qca.txt".
+  std::string camera;                // The camera read, for files that hold several ("" otherwise).
+  std::vector<std::string> cameras;  // All of them.
+};
+
 // Reads OpenCV FileStorage YAML or JSON (camera_matrix, distortion_coefficients,
 // image_width, image_height, optional rotation_matrix or rvec, translation or
 // tvec in metres), or the Tsai form (f_mm, dx_mm, dy_mm, u0_px, v0_px, optional
-// sx, image_width, image_height). Errors name the file and field.
-StatusOr<CameraModel> ReadCameraFile(const std::string& path);
+// sx, image_width, image_height); a Pose2Sim / Sports2D / anipose / FreeMoCap
+// Calib.toml or a Qualisys .qca.txt (their Z-up world turned Y-up, floor at
+// y = 0), whose camera `camera_name` picks (else the first). Errors name the
+// file and field; a file of no known form says which forms are accepted.
+StatusOr<CameraModel> ReadCameraFile(const std::string& path, const std::string& camera_name = "",
+                                     CameraFileInfo* info = nullptr);
 StatusOr<CameraModel> ParseCamera(const std::string& text, const std::string& name, bool json);
 
 // OpenCV FileStorage YAML, readable by ReadCameraFile and cv::FileStorage.

@@ -29,8 +29,13 @@ struct QualityOptions {
   // Points further than the outlier distance from the fit. Real detectors on
   // real video reach 10-21 % (docs/benchmarks.md); random points 94 %.
   double max_outlier_fraction = 0.30;
-  double max_rms_px = 15.0;            // RMS over all points, in units of max(1 px, the expected noise).
-  double max_leg_ratio = 1.4;          // The longer leg's apparent length over the shorter's, each limb.
+  // RMS over all points, in units of max(1 px, the expected noise), for a
+  // 640x480 image; larger images allow proportionally more (their diagonal
+  // over 800 px): detectors err in parts of the person, not in pixels.
+  double max_rms_px = 15.0;
+  // The longer leg's apparent length over the shorter's, each limb (a person
+  // balancing on one leg with the other raised reaches 1.41).
+  double max_leg_ratio = 1.6;
   Status Validate() const;
 };
 

@@ -21,6 +21,7 @@ struct PreviewOptions {
 
 struct PreviewFiles {
   std::string video, contact_sheet, angles, trajectories;
+  std::vector<std::string> warnings;  // A video a little larger or smaller than the camera's image, say.
 };
 
 // Joint angles of one leg per frame, degrees: knee flexion (0 = straight)

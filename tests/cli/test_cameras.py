@@ -1,0 +1,111 @@
+"""Cameras users have (#22): Pose2Sim / Sports2D Calib.toml and Qualisys
+.qca.txt read (their Z-up world turned Y-up), the camera of a file that holds
+several picked by --camera-name, and sizes that do not match refused."""
+import csv
+import math
+import re
+
+from cli_support import MOCAP, SHARED, CliTestCase, run
+
+
+def rodrigues(R):
+    """The rotation vector of a 3x3 rotation (rows), by hand (no numpy here)."""
+    c = max(-1.0, min(1.0, (R[0][0] + R[1][1] + R[2][2] - 1) / 2))
+    angle = math.acos(c)
+    if angle < 1e-12:
+        return [0.0, 0.0, 0.0]
+    axis = [R[2][1] - R[1][2], R[0][2] - R[2][0], R[1][0] - R[0][1]]
+    n = math.sqrt(sum(a * a for a in axis))
+    return [a / n * angle for a in axis]
+
+
+def yaml_matrix(text, name):
+    m = re.search(name + r":.*?data:\s*\[([^\]]*)\]", text, re.S)
+    return [float(x) for x in m.group(1).split(",")]
+
+
+class Cameras(CliTestCase):
+    def test_a_pose2sim_toml_gives_the_joints_of_the_equivalent_opencv_yaml(self):
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--noise-px", "1",
+                         "--cam-height", "1.6", "--pitch", "8", "--yaw", "70", "-q")
+        self.assertEqual(rc, 0, err)
+        yaml = (self.dir / "t.camera.yaml").read_text()
+        K = yaml_matrix(yaml, "camera_matrix")
+        R = yaml_matrix(yaml, "rotation_matrix")
+        t = yaml_matrix(yaml, "translation")
+        Ry = [R[0:3], R[3:6], R[6:9]]
+        # The same camera in Pose2Sim's Z-up world: p_yup = A p_zup, so R_zup = R_yup A.
+        A = [[1, 0, 0], [0, 0, 1], [0, -1, 0]]
+        Rz = [[sum(Ry[i][k] * A[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+        toml = (f"[cam_01]\nname = \"cam_01\"\nsize = [ 640.0, 480.0,]\n"
+                f"matrix = [ [ {K[0]!r}, 0.0, {K[2]!r},], [ 0.0, {K[4]!r}, {K[5]!r},], [ 0.0, 0.0, 1.0,],]\n"
+                f"distortions = [ 0.0, 0.0, 0.0, 0.0,]\nrotation = [ {', '.join(repr(v) for v in rodrigues(Rz))},]\n"
+                f"translation = [ {', '.join(repr(v) for v in t)},]\nfisheye = false\n\n"
+                "[metadata]\nadjusted = false\nerror = 0.0\n")
+        (self.dir / "Calib.toml").write_text(toml)
+        for cam, out in (("t.camera.yaml", "a.csv"), ("Calib.toml", "b.csv")):
+            rc, stdout, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / cam, "-o", self.dir / out,
+                                  "--thigh", "0.45", "--shank", "0.46")
+            self.assertEqual(rc, 0, err)
+        self.assertIn("camera 'cam_01' of", stdout)
+        with open(self.dir / "a.csv") as fa, open(self.dir / "b.csv") as fb:
+            a, b = list(csv.DictReader(fa)), list(csv.DictReader(fb))
+        self.assertEqual(len(a), len(b))
+        worst = max(abs(float(ra[k]) - float(rb[k])) for ra, rb in zip(a, b) for k in ra
+                    if k.endswith(("_x", "_y", "_z")) and ra[k])
+        self.assertLess(worst, 1e-5)
+
+    def test_the_shared_sports2d_and_pose2sim_calibrations_are_read(self):
+        toml = SHARED / "video" / "sports2d_Calib_demo.toml"
+        rc, out, err = run("reconstruct", SHARED / "keypoints_2d" / "mediapipe_sports2d_walk", "--camera", toml, "-o",
+                           self.dir / "j.csv", "--height", "1.65")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("camera 'demo' of", out)
+        self.assertIn("world from camera extrinsics", out)
+        qca = SHARED / "keypoints_2d" / "openpose_body25b_pose2sim_cam01" / "Calib.qca.txt"
+        rc, _, err = run("import", SHARED / "keypoints_2d" / "openpose_body25b_pose2sim_cam01", "-o",
+                         self.dir / "op.csv", "--fps", "60", "-q")
+        self.assertEqual(rc, 0, err)
+        rc, out, err = run("reconstruct", self.dir / "op.csv", "--camera", qca, "-o", self.dir / "j2.csv",
+                           "--height", "1.75")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("camera 'cam_01' of", out)
+        self.assertIn("4 cameras", out)
+        # Another camera of the file by name; an unknown name lists them.
+        rc, out, err = run("reconstruct", self.dir / "op.csv", "--camera", qca, "--camera-name", "cam_02", "-o",
+                           self.dir / "j3.csv", "--height", "1.75", "--force")
+        self.assertIn("camera 'cam_02' of", out)
+        self.assertBadInput(["reconstruct", self.dir / "op.csv", "--camera", qca, "--camera-name", "cam_9", "-o",
+                             self.dir / "j4.csv", "--height", "1.75"], ["cam_9", "cam_01, cam_02, cam_03, cam_04"])
+        # The Qualisys camera's image, from its field of view.
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", qca, "-o", self.dir / "s.csv", "-q")
+        self.assertIn(rc, (0, 3))  # Whatever the synth: the camera file read (exit 2 would be a reading error).
+
+    def test_an_unreadable_camera_file_says_which_forms_are_accepted(self):
+        bad = self.write("cam.txt", "this is not a camera\n")
+        self.assertBadInput(["reconstruct", self.write("t.csv", "frame,LHip_x,LHip_y\n0,1,2\n"), "--camera", bad, "-o",
+                             self.dir / "j.csv"], ["Calib.toml", "qca.txt", "OpenCV YAML"])
+        toml = self.write("Calib.toml", "[cam_01]\nmatrix = [[1000.0, 0.0, 320.0], [0.0, 1000.0, 240.0], [0, 0, 1]]\n")
+        self.assertBadInput(["reconstruct", self.dir / "t.csv", "--camera", toml, "-o", self.dir / "j.csv"],
+                            ["[cam_01]", "size"])
+
+    def test_tracks_for_another_cameras_image_are_refused_and_small_differences_warned(self):
+        # OpenPose on a 1088x1920 video, with a 640x480 camera.
+        rc, _, err = run("import", SHARED / "keypoints_2d" / "openpose_body25b_pose2sim_cam01", "-o",
+                         self.dir / "op.csv", "--fps", "60", "-q")
+        self.assertEqual(rc, 0, err)
+        line = self.assertBadInput(["reconstruct", self.dir / "op.csv", "--camera", "paper", "-o", self.dir / "j.csv",
+                                    "--height", "1.75"], ["640x480", "another camera"])
+        self.assertIn("at least", line)
+        # A video 1768x994 with a 1088x1920 camera: preview refuses; 1080 against 1088 is only padding.
+        qca = SHARED / "keypoints_2d" / "openpose_body25b_pose2sim_cam01" / "Calib.qca.txt"
+        rc, _, err = run("reconstruct", self.dir / "op.csv", "--camera", qca, "-o", self.dir / "j.csv", "--height",
+                         "1.75", "-q")
+        self.assertEqual(rc, 0, err)
+        self.assertBadInput(["preview", self.dir / "j.csv", "--camera", qca, "--video",
+                             SHARED / "video" / "sports2d_demo.mp4", "-o", self.dir / "p", "--no-video"],
+                            ["1768x994", "1088x1920"])
+        rc, out, err = run("preview", self.dir / "j.csv", "--camera", qca, "--video",
+                           SHARED / "video" / "pose2sim_balancing_cam01.mp4", "-o", self.dir / "p2", "--no-video")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("1080x1920", err)
