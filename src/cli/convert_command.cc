@@ -21,11 +21,15 @@ Command AddConvertCommand(CLI::App& app) {
   AddExportOptions(sub, &args->exports);
   return {sub, [args](std::ostream& out, std::ostream& err) -> StatusOr<int> {
             GAITLIFT_RETURN_IF_ERROR(CheckExportPaths(args->exports, {args->solve.tracks, args->solve.camera}));
+            if (!args->solve.camera_out.empty()) {
+              GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->solve.camera_out, {args->solve.tracks}, "--camera-out"));
+            }
             reconstruct::ReconstructionReport report;
             GAITLIFT_ASSIGN_OR_RETURN(JointTrajectories3d joints, RunSolve(args->solve, out, err, &report));
             args->exports.threads = args->solve.options.num_threads;
             GAITLIFT_ASSIGN_OR_RETURN(std::vector<PendingFile> files,
                                       BuildExports(joints, args->exports, out, args->solve.quiet));
+            AppendCameraOut(args->solve, &files);
             GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(files));
             if (!args->solve.quiet) {
               for (const PendingFile& f : files) out << "wrote " << f.path << "\n";

@@ -22,10 +22,18 @@ Command AddReconstructCommand(CLI::App& app) {
   sub->add_option("-o,--output", args->output, "Joints CSV to write")->required();
   return {sub, [args](std::ostream& out, std::ostream& err) -> StatusOr<int> {
             GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->output, {args->solve.tracks, args->solve.camera}, "-o"));
+            if (!args->solve.camera_out.empty()) {
+              GAITLIFT_RETURN_IF_ERROR(
+                  CheckOutputPath(args->solve.camera_out, {args->solve.tracks, args->output}, "--camera-out"));
+            }
             reconstruct::ReconstructionReport report;
             GAITLIFT_ASSIGN_OR_RETURN(JointTrajectories3d joints, RunSolve(args->solve, out, err, &report));
-            GAITLIFT_RETURN_IF_ERROR(WriteFileAtomically(args->output, io::FormatJointsCsv(joints)));
-            if (!args->solve.quiet) out << "wrote " << args->output << "\n";
+            std::vector<PendingFile> files{{args->output, io::FormatJointsCsv(joints)}};
+            AppendCameraOut(args->solve, &files);
+            GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(files));
+            if (!args->solve.quiet) {
+              for (const PendingFile& f : files) out << "wrote " << f.path << "\n";
+            }
             return 0;
           }};
 }

@@ -11,7 +11,9 @@
 #include "gaitlift/io/swap_repair.h"
 #include "gaitlift/io/track_importers.h"
 #include "gaitlift/io/tracks_csv.h"
+#include "gaitlift/reconstruct/self_calibration.h"
 #include "progress.h"
+#include "vision_plugin.h"
 
 namespace gaitlift::cli {
 namespace {
@@ -92,8 +94,14 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   AddKeepSwapsFlag(sub, &a->keep_swaps);
   sub->add_option("--camera", a->camera,
                   "Camera file: OpenCV YAML/JSON (or the Tsai form), a Pose2Sim / Sports2D / anipose / FreeMoCap\n"
-                  "Calib.toml, a Qualisys .qca.txt, or 'paper'; with extrinsics the output is in its world frame")
+                  "Calib.toml, a Qualisys .qca.txt, or 'paper'; with extrinsics the output is in its world frame.\n"
+                  "'auto' (with --image-size): no calibration, the camera estimated from the walk")
       ->required();
+  sub->add_option("--image-size", a->image_size, "--camera auto: the video's size in pixels, WxH (e.g. 1280x720)");
+  sub->add_option("--fov", a->fov_deg, "--camera auto: the horizontal field of view in degrees, if known (a hint)");
+  sub->add_option("--video", a->video, "--camera auto: the video the tracks come from (gives the image size)");
+  sub->add_option("--camera-out", a->camera_out,
+                  "--camera auto: write the estimated camera here (OpenCV YAML, for --camera on the same camera's clips)");
   AddCameraNameOption(sub, &a->camera_name);
   sub->add_option("--frames", a->frames, "Solve only these frames, FIRST:LAST (inclusive frame numbers), e.g. 170:200");
   sub->add_flag("--force", a->force,
@@ -193,6 +201,17 @@ StatusOr<Tracks2d> SelectFrames(const Tracks2d& tracks, const std::string& range
   return out;
 }
 
+StatusOr<std::pair<int, int>> ParseImageSize(const std::string& text) {
+  const size_t x = ToLower(text).find('x');
+  const auto w = x == std::string::npos ? std::nullopt : ParseInt(Trim(std::string_view(text).substr(0, x)));
+  const auto h = x == std::string::npos ? std::nullopt : ParseInt(Trim(std::string_view(text).substr(x + 1)));
+  if (text.empty()) return InvalidArgument("--camera auto: needs --image-size WxH (the video's size in pixels, e.g. 1280x720)");
+  if (!w || !h || *w <= 0 || *h <= 0 || *w > 100000 || *h > 100000) {
+    return InvalidArgument("--image-size: '" + text + "' is not WxH in pixels (e.g. 1280x720)");
+  }
+  return std::pair<int, int>(static_cast<int>(*w), static_cast<int>(*h));
+}
+
 Status PrepareSolveOptions(SolveArgs& a) {
   a.options.solver = a.solver == "ga" ? reconstruct::SolverKind::kGa : reconstruct::SolverKind::kRobust;
   a.options.ceres_minimiser = a.minimiser == "ceres";
@@ -282,10 +301,46 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
     if (!size_error) ConfigureHeapForInput(static_cast<std::size_t>(input_bytes));
   }
   std::string camera_note;
-  GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera, a.camera_name, &camera_note));
+  const bool automatic = a.camera == "auto";
+  if (!automatic && !a.camera_out.empty()) {
+    return InvalidArgument("--camera-out: only with --camera auto (it writes the camera estimated from the walk)");
+  }
+  camera::CameraModel cam;
+  if (automatic) {
+    using Size = std::pair<int, int>;
+    Size size;
+    if (a.image_size.empty() && !a.video.empty()) {
+      GAITLIFT_ASSIGN_OR_RETURN(const VisionApi* v, LoadVision());
+      GAITLIFT_ASSIGN_OR_RETURN(size, v->video_frame_size(a.video));
+    } else {
+      GAITLIFT_ASSIGN_OR_RETURN(size, ParseImageSize(a.image_size));
+    }
+    cam.image_width_px = size.first;
+    cam.image_height_px = size.second;
+  } else {
+    GAITLIFT_ASSIGN_OR_RETURN(cam, LoadCamera(a.camera, a.camera_name, &camera_note));
+  }
   std::vector<std::string> warnings;
   GAITLIFT_ASSIGN_OR_RETURN(Tracks2d tracks, LoadTracks(a.tracks, a.format, a.keypoints, a.joint_map, a.fps,
                                                          cam.image_width_px, cam.image_height_px, &warnings, nullptr));
+  if (automatic) {
+    reconstruct::SelfCalibrationOptions so;
+    so.image_width_px = cam.image_width_px;
+    so.image_height_px = cam.image_height_px;
+    if (a.fov_deg > 0) so.fov_deg = a.fov_deg;
+    Progress calibrating{a.quiet, "camera: search steps"};
+    Tracks2d repaired = tracks;
+    RepairSwaps(&repaired, a.keep_swaps);
+    auto estimate = reconstruct::EstimateCamera(repaired, a.options, so, std::ref(calibrating));
+    if (!estimate.ok()) return estimate.status().WithPrefix(a.tracks);
+    cam = estimate->camera;
+    camera_note = estimate->Summary();
+    if (!a.camera_out.empty()) {
+      GAITLIFT_ASSIGN_OR_RETURN(a.camera_out_yaml,
+                                camera::FormatCameraYaml(cam, "gaitlift --camera auto on " + a.tracks + ": " + camera_note));
+    }
+    for (const std::string& n : estimate->notes) warnings.push_back(n);
+  }
   Progress progress{a.quiet, "reconstruct: segments solved"};
   SolveOutcome outcome;
   auto joints = SolveTracks(std::move(tracks), cam, a, a.tracks, &outcome, std::ref(progress));
@@ -303,6 +358,10 @@ StatusOr<JointTrajectories3d> RunSolve(SolveArgs& a, std::ostream& out, std::ost
   }
   if (!outcome.forced.empty()) err << "warning: " << outcome.forced << "\n";
   return joints;
+}
+
+void AppendCameraOut(const SolveArgs& a, std::vector<PendingFile>* files) {
+  if (!a.camera_out.empty() && !a.camera_out_yaml.empty()) files->push_back({a.camera_out, a.camera_out_yaml});
 }
 
 }  // namespace gaitlift::cli

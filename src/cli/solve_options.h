@@ -7,6 +7,7 @@
 #include <string>
 
 #include "gaitlift/camera/camera_model.h"
+#include "gaitlift/core/atomic_file.h"
 #include "gaitlift/reconstruct/leg_reconstructor.h"
 
 namespace gaitlift::cli {
@@ -21,6 +22,11 @@ struct SolveArgs {
   bool keep_swaps = false;
   bool force = false;           // Write even when the quality gate fails.
   std::string frames;           // "A:B": solve only frames A to B (inclusive).
+  std::string image_size;       // "WxH": the image of --camera auto (or of normalised tracks).
+  double fov_deg = 0;           // --camera auto: horizontal field of view, if known (0: estimate it).
+  std::string video;            // --camera auto: the video the tracks come from (its frame size).
+  std::string camera_out;       // --camera auto: where to write the estimated camera ("" = nowhere).
+  std::string camera_out_yaml;  // Set by RunSolve: the estimated camera as OpenCV YAML, for camera_out.
   std::string format = "auto", keypoints = "auto", joint_map;
   double fps = 30.0;
   int threads = 0;  // 0: one per core.
@@ -30,6 +36,9 @@ struct SolveArgs {
 void AddSolveOptions(CLI::App* sub, SolveArgs* args);
 // Threads for "0: one per core" (at least 1).
 int CoreCount();
+
+// "WxH" in pixels.
+StatusOr<std::pair<int, int>> ParseImageSize(const std::string& text);
 
 // The solver options from the arguments (--solver, lengths, threads), validated.
 Status PrepareSolveOptions(SolveArgs& args);
@@ -58,6 +67,9 @@ StatusOr<JointTrajectories3d> SolveTracks(Tracks2d tracks, const camera::CameraM
 // Reads tracks and camera, solves, prints the summary; returns the joints.
 StatusOr<JointTrajectories3d> RunSolve(SolveArgs& args, std::ostream& out, std::ostream& err,
                                        reconstruct::ReconstructionReport* report);
+
+// The estimated camera's file (--camera-out), when there is one to write.
+void AppendCameraOut(const SolveArgs& args, std::vector<PendingFile>* files);
 
 // Frames FIRST:LAST (inclusive frame numbers) of `tracks`.
 StatusOr<Tracks2d> SelectFrames(const Tracks2d& tracks, const std::string& range, const std::string& name);

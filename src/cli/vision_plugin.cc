@@ -13,6 +13,7 @@ extern "C" __attribute__((visibility("default"))) const gaitlift::cli::VisionApi
     a.track_markers = &v::TrackMarkers;
     a.write_preview = &v::WritePreview;
     a.render_marker_video = &v::RenderMarkerVideo;
+    a.video_frame_size = &v::VideoFrameSize;
     return a;
   }();
   return &api;

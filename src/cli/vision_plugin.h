@@ -19,7 +19,7 @@ namespace gaitlift::cli {
 struct VisionApi {
   // Bumped whenever the table or a type it passes changes; a plugin from
   // another build is refused rather than called.
-  static constexpr int kVersion = 1;
+  static constexpr int kVersion = 2;
   int version = kVersion;
   decltype(&vision::ParseBoardSize) parse_board_size = nullptr;
   Status (*validate_board)(const vision::BoardSpec&) = nullptr;
@@ -29,6 +29,7 @@ struct VisionApi {
   decltype(&vision::TrackMarkers) track_markers = nullptr;
   decltype(&vision::WritePreview) write_preview = nullptr;
   decltype(&vision::RenderMarkerVideo) render_marker_video = nullptr;
+  decltype(&vision::VideoFrameSize) video_frame_size = nullptr;
 };
 
 // The plugin's one exported symbol.

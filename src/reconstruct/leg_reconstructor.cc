@@ -247,6 +247,7 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
     if (!lows.empty()) {
       std::sort(lows.begin(), lows.end());
       const double floor_y = lows[lows.size() / 20] - kAnkleHeightPerLeg * leg;
+      report->camera_height_m = -floor_y;
       for (auto& row : out.positions) {
         for (auto& p : row) p.y() -= floor_y;
       }

@@ -153,6 +153,7 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   report->world_source = std::move(caller.world_source);
   report->warnings = std::move(caller.warnings);
   report->observations = report->filled = report->outliers = report->windows = 0;
+  report->final_cost = 0.0;
   if (!shared_lengths.empty()) report->warnings.push_back(shared_lengths);
   // Stitch: each overlap is cut at the frame where its two segments' joints
   // agree best, so every frame is one segment's rigid pose (a blend of two
@@ -187,6 +188,7 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
     }
     const ReconstructionReport& rep = reports[k];
     report->windows += rep.windows;
+    report->final_cost += rep.final_cost;
     if (rep.termination == ReconstructionReport::Termination::kNoConvergence) report->termination = rep.termination;
     plane_base += static_cast<int>(rep.windows);
   }

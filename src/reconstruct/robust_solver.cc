@@ -1038,6 +1038,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                         : summary.termination == Termination::kNoConvergence ? ReconstructionReport::Termination::kNoConvergence
                                                      : ReconstructionReport::Termination::kFailure;
   report->message = summary.message;
+  report->final_cost = summary.final_cost;
   return summary.final_cost;
 }
 

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+
+#include "opencv_quiet.h"
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -213,6 +215,15 @@ Status RenderMarkerVideo(const std::string& path, const camera::CameraModel& cam
     return IoError(path + ": cannot rename the finished video into place");
   }
   return Status::Ok();
+}
+
+StatusOr<std::pair<int, int>> VideoFrameSize(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) return IoError(path + ": no such file (--video)");
+  cv::VideoCapture cap;
+  if (!OpenVideo(&cap, path)) return InvalidArgument(path + ": OpenCV cannot open this video (--video)");
+  const int w = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH)), h = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+  if (w <= 0 || h <= 0) return InvalidArgument(path + ": the video's frame size is unknown (--video)");
+  return std::pair<int, int>(w, h);
 }
 
 }  // namespace gaitlift::vision

@@ -109,3 +109,51 @@ class Cameras(CliTestCase):
                            SHARED / "video" / "pose2sim_balancing_cam01.mp4", "-o", self.dir / "p2", "--no-video")
         self.assertEqual(rc, 0, err)
         self.assertIn("1080x1920", err)
+
+
+class NoCalibration(CliTestCase):
+    CAMERA = ("%YAML:1.0\n---\nimage_width: 1280\nimage_height: 720\ncamera_matrix: !!opencv-matrix\n   rows: 3\n"
+              "   cols: 3\n   dt: d\n   data: [ 1050., 0., 639.5, 0., 1050., 359.5, 0., 0., 1. ]\n"
+              "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n")
+
+    def test_a_camera_nobody_calibrated_is_estimated_from_the_walk(self):
+        # 1280x720, fx 1050, 1.3 m high, 7 m away, 70 degrees: the program is told only the image size.
+        cam = self.write("phone.yaml", self.CAMERA)
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_007_04.bvh", "--camera", cam, "-o", self.dir / "t.csv", "--truth",
+                         self.dir / "truth.csv", "--noise-px", "1", "--cam-height", "1.3", "--distance", "7", "--yaw",
+                         "70", "-q")
+        self.assertEqual(rc, 0, err)
+        with open(self.dir / "truth.csv") as f:
+            rows = list(csv.DictReader(f))
+        def median_length(a, b):
+            v = sorted(math.dist([float(r[f"{a}_{c}"]) for c in "xyz"], [float(r[f"{b}_{c}"]) for c in "xyz"])
+                       for r in rows)
+            return v[len(v) // 2]
+        thigh, shank = median_length("LHip", "LKnee"), median_length("LKnee", "LAnkle")
+        rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", "auto", "--image-size", "1280x720", "-o",
+                           self.dir / "e.csv", "--thigh", thigh, "--shank", shank, "--camera-out", self.dir / "est.yaml")
+        self.assertEqual(rc, 0, err)
+        # The estimate written is the camera solved with: the same joints from it (to the YAML's digits).
+        rc, _, err3 = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "est.yaml", "-o", self.dir / "e3.csv",
+                          "--thigh", thigh, "--shank", shank, "-q")
+        self.assertEqual(rc, 0, err3)
+        with open(self.dir / "e.csv") as f, open(self.dir / "e3.csv") as g:
+            a, b = list(csv.DictReader(f)), list(csv.DictReader(g))
+        self.assertEqual(len(a), len(b))
+        worst = max(abs(float(ra[k]) - float(rb[k])) for ra, rb in zip(a, b) for k in ra if k.endswith(("_x", "_y", "_z"))
+                    and ra[k] and rb[k])
+        self.assertLess(worst, 1e-3)
+        m = re.search(r"camera estimated from the walk: focal length (\d+) px.*?, ([0-9.]+) \+- ([0-9.]+) m above the "
+                      r"floor, pitched (-?[0-9.]+) \+- [0-9.]+ deg down, rolled (-?[0-9.]+)", out)
+        self.assertIsNotNone(m, out)
+        self.assertLess(abs(float(m.group(2)) - 1.3), 0.15)   # height
+        self.assertLess(abs(float(m.group(4))), 3.0)          # pitch
+        self.assertLess(abs(float(m.group(5))), 3.0)          # roll
+        self.assertIn("does not determine the focal length", err)  # A straight walk at 7 m: it trades against distance.
+        rc, out, err = run("eval", self.dir / "truth.csv", self.dir / "e.csv", "--json")
+        self.assertEqual(rc, 0, err)
+        import json
+        self.assertLess(json.loads(out)["overall"]["wa_mpjpe_mm"], 45.0)
+        # Without a size there is nothing to start from: said plainly.
+        self.assertBadInput(["reconstruct", self.dir / "t.csv", "--camera", "auto", "-o", self.dir / "e2.csv"],
+                            ["--image-size"])

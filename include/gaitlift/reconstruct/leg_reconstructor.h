@@ -106,6 +106,8 @@ struct ReconstructionReport {
   size_t filled = 0;                  // Joint-frames filled from the model.
   size_t outliers = 0;                // Observations with residual > 5 sigma after the fit.
   double rms_reprojection_error_px = 0.0;  // Over inlying observations.
+  double final_cost = 0.0;            // The robust solver's objective at its solution (segments summed).
+  double camera_height_m = kNaN;      // Without extrinsics: the level camera's height over the floor found.
   double thigh_m = 0.0, shank_m = 0.0;     // Limb lengths used or found (normalised units if normalised).
   double pelvis_width_m = 0.0;
   bool metric = false;                // Output in metres (else normalised, leg length 1).

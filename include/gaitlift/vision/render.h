@@ -3,6 +3,8 @@
 // included) and marker videos of known 3D motion.
 #pragma once
 
+#include <utility>
+
 #include <Eigen/Core>
 #include <array>
 #include <string>
@@ -46,5 +48,8 @@ struct MarkerStyle {
 // Frame rate from the joints' times.
 Status RenderMarkerVideo(const std::string& path, const camera::CameraModel& camera, const JointTrajectories3d& joints,
                          const MarkerStyle& style);
+
+// A video's frame size in pixels (width, height), as OpenCV reads it.
+StatusOr<std::pair<int, int>> VideoFrameSize(const std::string& path);
 
 }  // namespace gaitlift::vision
