@@ -29,8 +29,11 @@ if(GAITLIFT_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
-# Where the shared test data lives (beside the checkout, read in place).
-get_filename_component(GAITLIFT_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" ABSOLUTE)
+# Test data: tests/data (in the repository), and the data that may not be
+# copied (Bandai-Namco, SFU) read in place from ../shared beside the checkout
+# when it is there; the tests that need it skip without it.
+get_filename_component(_gaitlift_shared "${CMAKE_CURRENT_SOURCE_DIR}/../shared" ABSOLUTE)
+set(GAITLIFT_SHARED_DIR "${_gaitlift_shared}" CACHE PATH "The shared data beside the checkout (optional)")
 
 add_subdirectory(src/core)
 add_subdirectory(src/anim)
@@ -55,4 +58,8 @@ endif()
 message(STATUS "gaitlift ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, tests ${GAITLIFT_BUILD_TESTS}, "
                "benchmarks ${GAITLIFT_BUILD_BENCHMARKS}, fuzzers ${GAITLIFT_BUILD_FUZZERS}, "
                "sanitize '${GAITLIFT_SANITIZE}', werror ${GAITLIFT_WERROR}")
-message(STATUS "gaitlift: shared data at ${GAITLIFT_SHARED_DIR}")
+if(EXISTS "${GAITLIFT_SHARED_DIR}/data")
+  message(STATUS "gaitlift: shared data at ${GAITLIFT_SHARED_DIR}")
+else()
+  message(STATUS "gaitlift: no shared data at ${GAITLIFT_SHARED_DIR}: the tests that need it will skip")
+endif()

@@ -47,6 +47,38 @@ function(gaitlift_add_test)
   target_link_libraries(${A_NAME} PRIVATE ${A_LINK_LIBS} GTest::gtest_main GTest::gmock)
   gaitlift_target_defaults(${A_NAME})
   include(GoogleTest)
+  # A test that skips (GTEST_SKIP: its data is absent) counts as skipped, not passed.
   gtest_discover_tests(${A_NAME} TEST_PREFIX "${A_LABEL}/" DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "unit")
+                       PROPERTIES LABELS "unit" SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endfunction()
+
+# gaitlift_add_python_tests(PREFIX cli PYTHON exe MODULES test_a test_b LABELS cli
+#                           [TIMEOUT s] [ENVIRONMENT "K=V;..."])
+# One ctest entry per unittest method of the modules (in the calling folder),
+# named PREFIX/module.Class.method; a skipped method counts as skipped.
+function(gaitlift_add_python_tests)
+  cmake_parse_arguments(A "" "PREFIX;PYTHON;TIMEOUT" "MODULES;LABELS;ENVIRONMENT" ${ARGN})
+  set(_files "")
+  foreach(m ${A_MODULES})
+    list(APPEND _files ${CMAKE_CURRENT_SOURCE_DIR}/${m}.py)
+  endforeach()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_files})
+  execute_process(COMMAND ${A_PYTHON} ${PROJECT_SOURCE_DIR}/tests/support/list_unittests.py ${_files}
+                  OUTPUT_VARIABLE _ids RESULT_VARIABLE _rc)
+  if(NOT _rc EQUAL 0)
+    message(FATAL_ERROR "listing the tests of ${A_MODULES} failed")
+  endif()
+  string(REPLACE "\n" ";" _ids "${_ids}")
+  if(NOT A_TIMEOUT)
+    set(A_TIMEOUT 600)
+  endif()
+  foreach(id ${_ids})
+    if(id STREQUAL "")
+      continue()
+    endif()
+    add_test(NAME ${A_PREFIX}/${id} COMMAND ${A_PYTHON} -m unittest -v ${id}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(${A_PREFIX}/${id} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT}
+                         ENVIRONMENT "${A_ENVIRONMENT}" SKIP_REGULAR_EXPRESSION "skipped '")
+  endforeach()
 endfunction()

@@ -3,11 +3,14 @@ import os
 import pathlib
 import subprocess
 import tempfile
+import sys
 import unittest
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "support"))
+from testdata import DATA, MOCAP  # noqa: E402,F401
+
 BIN = os.environ.get("GAITLIFT_BIN", "gaitlift")
-SHARED = pathlib.Path(os.environ.get("GAITLIFT_SHARED_DATA", "../shared/data"))
-MOCAP = SHARED / "mocap"
+SHARED = DATA  # tests/data, else ../shared/data (testdata.py)
 
 
 def run(*args, timeout=300):

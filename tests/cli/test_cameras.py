@@ -97,14 +97,18 @@ class Cameras(CliTestCase):
         line = self.assertBadInput(["reconstruct", self.dir / "op.csv", "--camera", "paper", "-o", self.dir / "j.csv",
                                     "--height", "1.75"], ["640x480", "another camera"])
         self.assertIn("at least", line)
-        # A video 1768x994 with a 1088x1920 camera: preview refuses; 1080 against 1088 is only padding.
+        # A video of another size: preview refuses; 1080 against 1088 is only padding.
         qca = SHARED / "keypoints_2d" / "openpose_body25b_pose2sim_cam01" / "Calib.qca.txt"
         rc, _, err = run("reconstruct", self.dir / "op.csv", "--camera", qca, "-o", self.dir / "j.csv", "--height",
                          "1.75", "-q")
         self.assertEqual(rc, 0, err)
+        # A 640x480 video (rendered by synth with the paper camera) with the 1088x1920 camera: refused.
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", "paper", "-o", self.dir / "s.csv",
+                         "--video", self.dir / "small.avi", "-q")
+        self.assertEqual(rc, 0, err)
         self.assertBadInput(["preview", self.dir / "j.csv", "--camera", qca, "--video",
-                             SHARED / "video" / "sports2d_demo.mp4", "-o", self.dir / "p", "--no-video"],
-                            ["1768x994", "1088x1920"])
+                             self.dir / "small.avi", "-o", self.dir / "p", "--no-video"],
+                            ["640x480", "1088x1920"])
         rc, out, err = run("preview", self.dir / "j.csv", "--camera", qca, "--video",
                            SHARED / "video" / "pose2sim_balancing_cam01.mp4", "-o", self.dir / "p2", "--no-video")
         self.assertEqual(rc, 0, err)

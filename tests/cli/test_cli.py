@@ -47,31 +47,31 @@ class Synth(CliTestCase):
     def test_writes_tracks_truth_and_camera(self):
         out = self.dir / "t.csv"
         truth = self.dir / "j.csv"
-        rc, stdout, err = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", out, "--truth", truth,
+        rc, stdout, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", out, "--truth", truth,
                               "--noise-px", "1", "--seed", "3")
         self.assertEqual(rc, 0, err)
-        self.assertIn("inches", stdout)
+        self.assertIn("centimetres", stdout)
         cam = self.dir / "t.camera.yaml"
         self.assertTrue(cam.exists())
         rows = list(csv.DictReader(out.open()))
-        self.assertEqual(len(rows), 270)
+        self.assertEqual(len(rows), 171)
         self.assertIn("LKnee_x", rows[0])
         jrows = list(csv.DictReader(truth.open()))
-        self.assertEqual(len(jrows), 270)
+        self.assertEqual(len(jrows), 171)
         # Same seed, same bytes.
         out2 = self.dir / "t2.csv"
-        rc, _, _ = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", out2, "--noise-px", "1", "--seed", "3",
+        rc, _, _ = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", out2, "--noise-px", "1", "--seed", "3",
                        "--camera-out", self.dir / "c2.yaml")
         self.assertEqual(rc, 0)
         self.assertEqual(out.read_bytes(), out2.read_bytes())
 
     def test_placed_camera_is_a_valid_camera_file(self):
         out = self.dir / "t.csv"
-        rc, _, err = run("synth", MOCAP / "bandai_1_walk_normal_001.bvh", "-o", out, "--yaw", "60")
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_007_04.bvh", "-o", out, "--yaw", "60")
         self.assertEqual(rc, 0, err)
         # The written camera has extrinsics, so synth with it places nothing and gives the same tracks.
         out2 = self.dir / "t2.csv"
-        rc, stdout, err = run("synth", MOCAP / "bandai_1_walk_normal_001.bvh", "--camera", self.dir / "t.camera.yaml",
+        rc, stdout, err = run("synth", MOCAP / "cmu_ccrig_007_04.bvh", "--camera", self.dir / "t.camera.yaml",
                               "-o", out2)
         self.assertEqual(rc, 0, err)
         self.assertNotIn("camera: level", stdout)
@@ -105,7 +105,7 @@ class Synth(CliTestCase):
     def camera_case(self, text, expect, name="cam.yaml"):
         cam = self.write(name, text)
         out = self.dir / "out.csv"
-        return self.assertBadInput(["synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "--camera", cam, "-o", out],
+        return self.assertBadInput(["synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", cam, "-o", out],
                                    [name] + expect, [out])
 
     def test_bad_camera_inputs(self):
@@ -131,11 +131,11 @@ class Synth(CliTestCase):
 
     def test_bad_options(self):
         out = self.dir / "out.csv"
-        self.assertBadInput(["synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", out, "--noise-px", "-1"],
+        self.assertBadInput(["synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", out, "--noise-px", "-1"],
                             ["--noise-px"], [out])
-        self.assertBadInput(["synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", out, "--dropout", "1.5"],
+        self.assertBadInput(["synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", out, "--dropout", "1.5"],
                             ["--dropout"], [out])
-        self.assertBadInput(["synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", out, "--units", "furlong"],
+        self.assertBadInput(["synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", out, "--units", "furlong"],
                             ["--units"], [out])
 
     def test_bad_solver_priors(self):
@@ -194,7 +194,7 @@ class TracksInput(CliTestCase):
 class Eval(CliTestCase):
     def make_truth(self):
         truth = self.dir / "truth.csv"
-        rc, _, err = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", self.dir / "t.csv", "--truth", truth)
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--truth", truth)
         self.assertEqual(rc, 0, err)
         return truth
 
@@ -204,7 +204,7 @@ class Eval(CliTestCase):
         self.assertEqual(rc, 0, err)
         r = json.loads(out)
         self.assertAlmostEqual(r["overall"]["mpjpe_mm"], 0.0, places=9)
-        self.assertEqual(r["frames"]["common"], 270)
+        self.assertEqual(r["frames"]["common"], 171)
         # Shift every x by 3 cm and y by 4 cm: MPJPE 50 mm, root-relative and PA 0.
         rows = list(csv.DictReader(truth.open()))
         shifted = self.dir / "est.csv"

@@ -10,7 +10,7 @@ class Diff(CliTestCase):
     def setUp(self):
         super().setUp()
         d = self.dir
-        rc, _, err = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", d / "t.csv", "--truth", d / "j.csv", "-q")
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", d / "t.csv", "--truth", d / "j.csv", "-q")
         self.assertEqual(rc, 0, err)
         rc, _, err = run("retarget", d / "j.csv", "-o", d / "a.bvh", "-o", d / "a.glb", "-q")
         self.assertEqual(rc, 0, err)

@@ -19,7 +19,7 @@ class Importers(CliTestCase):
     def setUp(self):
         super().setUp()
         d = self.dir
-        rc, _, err = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", d / "t.csv", "--noise-px", "0.7",
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", d / "t.csv", "--noise-px", "0.7",
                          "--dropout", "0.05", "--seed", "9", "-q")
         self.assertEqual(rc, 0, err)
         self.rows = list(csv.DictReader(open(d / "t.csv")))
@@ -123,9 +123,6 @@ class Importers(CliTestCase):
         rc, _, err = run("reconstruct", self.dir / "op.csv", "--camera", cam, "-o", b, "--height", "1.7", "-q")
         self.assertEqual(rc, 0, err)
         self.assertEqual(a.read_bytes(), b.read_bytes())
-        rc, _, err = run("import", SHARED / "keypoints_2d" / "openpose_body25_single_image", "-o", self.dir / "one.csv")
-        self.assertEqual(rc, 0, err)
-        self.assertIn("read as BODY_25 (", err)
         rc, _, err = run("import", SHARED / "keypoints_2d" / "mediapipe" / "pose_landmarks.pbtxt", "-o",
                          self.dir / "mp.csv", "--camera", "paper")
         self.assertEqual(rc, 0, err)
@@ -135,6 +132,11 @@ class Importers(CliTestCase):
         rc, _, err = run("import", dlc, "-o", self.dir / "dlc.csv", "--joint-map", "LHip=Hand,LKnee=Finger1,LAnkle=Joystick1")
         self.assertEqual(rc, 0, err)
         self.assertEqual(len(list(csv.DictReader(open(self.dir / "dlc.csv")))), 55)
+
+    def test_a_single_openpose_body25_image_is_read_as_body25(self):
+        rc, _, err = run("import", SHARED / "keypoints_2d" / "openpose_body25_single_image", "-o", self.dir / "one.csv")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("read as BODY_25 (", err)
 
     def test_left_right_swaps_are_repaired_and_reported(self):
         # The tracker swaps the lower legs for 12 frames where the ankles cross.

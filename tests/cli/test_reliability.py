@@ -13,7 +13,7 @@ from cli_support import BIN, MOCAP, CliTestCase, run
 class Reliability(CliTestCase):
     def setUp(self):
         super().setUp()
-        rc, _, err = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "-o", self.dir / "t.csv", "--noise-px", "1", "-q")
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--noise-px", "1", "-q")
         self.assertEqual(rc, 0, err)
         self.args = ["convert", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "--thigh", "0.4", "--shank",
                      "0.39", "-q"]

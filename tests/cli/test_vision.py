@@ -49,7 +49,7 @@ class Vision(CliTestCase):
         for got, want in ((k[0], 610), (k[4], 605), (k[2], 327.5), (k[5], 236)):
             self.assertLess(abs(got - want) / want, 0.005, (got, want))
         # What calibrate writes is a camera file the solver reads.
-        rc, out, err = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "--camera", self.dir / "cal.yaml", "-o",
+        rc, out, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", self.dir / "cal.yaml", "-o",
                            self.dir / "t.csv", "-q")
         self.assertEqual(rc, 0, err)
 
@@ -63,7 +63,7 @@ class Vision(CliTestCase):
 
     def test_track_a_rendered_walk_and_convert_it_to_bvh(self):
         d = self.dir
-        rc, _, err = run("synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "--camera", "paper", "-o", d / "t.csv",
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", "paper", "-o", d / "t.csv",
                          "--truth", d / "truth.csv", "--video", d / "walk.avi", "-q")
         self.assertEqual(rc, 0, err)
         self.assertEqual((d / "walk.avi").read_bytes()[:4], b"RIFF")
@@ -77,13 +77,13 @@ class Vision(CliTestCase):
                 if r[j + "_x"] and t[j + "_x"]:
                     se += (float(r[j + "_x"]) - float(t[j + "_x"])) ** 2 + (float(r[j + "_y"]) - float(t[j + "_y"])) ** 2
                     n += 1
-        self.assertGreater(n, 1400)
+        self.assertGreater(n, 850)  # 171 frames, six joints, the walker partly out of the image
         self.assertLess(math.sqrt(se / n), 1.0)
         rc, out, err = run("convert", d / "tracked.csv", "--camera", d / "t.camera.yaml", "-o", d / "walk.bvh",
-                           "--joints-out", d / "est.csv", "--thigh", "0.42", "--shank", "0.41", "-q")
+                           "--joints-out", d / "est.csv", "--thigh", "0.477", "--shank", "0.498", "-q")
         self.assertEqual(rc, 0, err)
         bvh = (d / "walk.bvh").read_text()
-        self.assertIn("Frames: 270", bvh)
+        self.assertIn("Frames: 171", bvh)
         rc, out, err = run("eval", d / "truth.csv", d / "est.csv", "--json")
         self.assertEqual(rc, 0, err)
         import json
@@ -164,10 +164,10 @@ class VisionPlugin(CliTestCase):
         self.assertIn(str(lone.parent), p.stderr)
         self.assertFalse((self.dir / "t.csv").exists())
         # Everything that does not touch images works without it.
-        p = subprocess.run([lone, "synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "--camera", "paper", "-o",
+        p = subprocess.run([lone, "synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", "paper", "-o",
                             self.dir / "t.csv", "-q"], capture_output=True, text=True)
         self.assertEqual(p.returncode, 0, p.stderr)
-        p = subprocess.run([lone, "synth", MOCAP / "sfu_nus_0005_Walking001.bvh", "--camera", "paper", "-o",
+        p = subprocess.run([lone, "synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", "paper", "-o",
                             self.dir / "t2.csv", "--video", self.dir / "w.avi", "-q"], capture_output=True, text=True)
         self.assertEqual(p.returncode, 3, p.stderr)
         self.assertFalse((self.dir / "t2.csv").exists())

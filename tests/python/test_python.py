@@ -14,12 +14,14 @@ import numpy as np
 
 BIN = os.environ["GAITLIFT_BIN"]
 PYDIR = os.environ["GAITLIFT_PYTHON_DIR"]
-DATA = pathlib.Path(os.environ["GAITLIFT_TEST_DATA"])
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "support"))
+from testdata import DATA, SOURCE  # noqa: E402
 sys.path.insert(0, PYDIR)
 import gaitlift  # noqa: E402
 
 # Held-out walks (not on the bench's tuning list) that the repository carries.
 WALKS = ["cmu_ccrig_007_04", "cmu_ccrig_002_01", "cmu_cgspeedmax_131_01"]
+PROCEDURAL = "walk_procedural"  # assets/demo: the project's own gait model.
 
 
 def run(*args, **kw):
@@ -37,7 +39,8 @@ class Base(unittest.TestCase):
 
     def walk(self, name, **synth):
         extra = [x for k, v in synth.items() for x in (f"--{k.replace('_', '-')}", v)]
-        rc, _, err = run("synth", DATA / "mocap" / f"{name}.bvh", "-o", self.dir / f"{name}.csv", "--truth",
+        src = SOURCE / "assets" / "demo" / f"{name}.bvh" if name == PROCEDURAL else DATA / "mocap" / f"{name}.bvh"
+        rc, _, err = run("synth", src, "-o", self.dir / f"{name}.csv", "--truth",
                          self.dir / f"{name}_truth.csv", "--noise-px", "1", "-q", *extra)
         self.assertEqual(rc, 0, err)
         return self.dir / f"{name}.csv", self.dir / f"{name}.camera.yaml"
@@ -116,10 +119,7 @@ class Bindings(Base):
 class Batch(Base):
     def manifest(self):
         lines = ["tracks,camera,output,height"]
-        for w in WALKS + ["sfu_nus_0005_Walking001"]:
-            src = DATA / "mocap" / f"{w}.bvh"
-            if not src.exists():
-                continue
+        for w in WALKS + [PROCEDURAL]:
             t, c = self.walk(w)
             lines.append(f"{t.name},{c.name},clips/{w}.bvh,1.7")
         (self.dir / "broken.csv").write_text("frame,LHip_x\n0,abc\n")

@@ -11,7 +11,7 @@
 #include "gaitlift/exporters/gltf_exporter.h"
 #include "gaitlift/retarget/retargeter.h"
 #include "gaitlift/synth/mocap_joints.h"
-#include "test_config.h"
+#include "test_data.h"
 
 namespace gaitlift {
 namespace {
@@ -24,7 +24,7 @@ struct Fixture {
 
 Fixture Make(retarget::NamePreset preset = retarget::NamePreset::kMixamo) {
   Fixture fx;
-  auto doc = bvh::ReadBvh((std::filesystem::path(GAITLIFT_SHARED_DATA_DIR) / "mocap" / "sfu_nus_0005_Walking001.bvh").string());
+  auto doc = bvh::ReadBvh(test::DataFile("mocap/cmu_ccrig_002_01.bvh"));
   EXPECT_TRUE(doc.ok());
   synth::MocapReport mr;
   fx.joints = *synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
@@ -94,7 +94,7 @@ TEST(BvhExport, FollowsTheImporterRules) {
   EXPECT_EQ(text->find(":", text->find("ROOT")), text->find("Frames:") + 6);  // no ":" in names
   EXPECT_NE(text->find("ROOT mixamorig_Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"),
             std::string::npos);
-  EXPECT_NE(text->find("Frame Time: 0.0083330000"), std::string::npos) << text->substr(text->find("MOTION"), 60);
+  EXPECT_NE(text->find("Frame Time: 0.0166670000"), std::string::npos) << text->substr(text->find("MOTION"), 60);
   EXPECT_EQ(text->find(",", text->find("MOTION")), std::string::npos);
   auto again = exporters::FormatBvh(fx.avatar.skeleton, fx.clip, o);
   EXPECT_EQ(*text, *again);
@@ -110,7 +110,7 @@ TEST(BvhExport, TheTextDoesNotDependOnTheThreads) {
   const size_t n0 = fx.clip.num_frames();
   clip.root_translation_m.clear();
   clip.local_rotation.clear();
-  for (int copy = 0; copy < 12; ++copy) {
+  for (int copy = 0; copy < 18; ++copy) {
     for (size_t f = 0; f < n0; ++f) {
       clip.root_translation_m.push_back(fx.clip.root_translation_m[f]);
       clip.local_rotation.push_back(fx.clip.local_rotation[f]);

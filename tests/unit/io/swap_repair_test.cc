@@ -11,7 +11,7 @@
 #include "gaitlift/camera/camera_model.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
-#include "test_config.h"
+#include "test_data.h"
 
 namespace gaitlift::io {
 namespace {
@@ -19,8 +19,17 @@ namespace {
 const char* const kWalks[] = {"bandai_1_walk_normal_001", "bandai_2_walk-turn-left_normal_001", "cmu_ccrig_002_01",
                               "cmu_ccrig_007_04", "cmu_cgspeedmax_131_01", "sfu_nus_0005_Walking001"};
 
+// The walks of kWalks the test data holds (the CMU ones are always there).
+std::vector<const char*> Walks() {
+  std::vector<const char*> out;
+  for (const char* clip : kWalks) {
+    if (!test::DataFile("mocap/" + std::string(clip) + ".bvh").empty()) out.push_back(clip);
+  }
+  return out;
+}
+
 Tracks2d Synth(const std::string& clip, double yaw_deg, double noise_px, double dropout) {
-  const std::string path = (std::filesystem::path(GAITLIFT_SHARED_DATA_DIR) / "mocap" / (clip + ".bvh")).string();
+  const std::string path = test::DataFile("mocap/" + clip + ".bvh");
   auto doc = bvh::ReadBvh(path);
   EXPECT_TRUE(doc.ok()) << doc.status().message();
   synth::MocapReport mr;
@@ -58,7 +67,7 @@ std::vector<size_t> Crossings(const Tracks2d& t) {
 }
 
 TEST(SwapRepair, CleanTracksAreLeftAlone) {
-  for (const char* clip : kWalks) {
+  for (const char* clip : Walks()) {
     for (double yaw : {90.0, 60.0}) {
       Tracks2d t = Synth(clip, yaw, 1.0, 0.05);
       const Tracks2d before = t;
@@ -102,7 +111,7 @@ struct SwapCase {
 TEST(SwapRepair, SwapsAtLegCrossingsAreUndone) {
   std::mt19937 rng(11);
   for (const SwapCase& sc : {SwapCase{1.0, 3, 25, false}, SwapCase{1.0, 3, 25, true}, SwapCase{2.0, 3, 25, false}}) {
-    for (const char* clip : kWalks) {
+    for (const char* clip : Walks()) {
       const Tracks2d truth = Synth(clip, 90.0, sc.noise_px, 0.02);
       const std::vector<size_t> cross = Crossings(truth);
       ASSERT_GE(cross.size(), 3u) << clip;
@@ -150,7 +159,7 @@ TEST(SwapRepair, SwapsAtLegCrossingsAreUndone) {
 
 TEST(SwapRepair, WholeSequenceMirrorIsNotASwap) {
   // Labels swapped from start to end cannot be told from 2D: left as they are.
-  Tracks2d t = Synth("sfu_nus_0005_Walking001", 90.0, 1.0, 0.0);
+  Tracks2d t = Synth("cmu_ccrig_007_04", 90.0, 1.0, 0.0);
   for (auto& row : t.points) {
     for (int i = 0; i < 5; ++i) std::swap(row[i], row[i + 5]);
   }

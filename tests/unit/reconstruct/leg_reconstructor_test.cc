@@ -1,4 +1,4 @@
-// The robust solver on real walking (SFU mocap through synth): accuracy
+// The robust solver on real walking (CMU and Bandai-Namco mocap through synth): accuracy
 // against the truth, scale from the floor, normalised output, filled flags.
 #include "gaitlift/reconstruct/leg_reconstructor.h"
 
@@ -12,7 +12,7 @@
 #include "gaitlift/reconstruct/metrics.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
-#include "test_config.h"
+#include "test_data.h"
 
 namespace gaitlift::reconstruct {
 namespace {
@@ -33,7 +33,7 @@ double MeanLength(const JointTrajectories3d& t, Joint a, Joint b) {
 Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double dropout = 0, double outliers = 0,
                 bool keep_offscreen = true) {
   Scene s;
-  auto doc = bvh::ReadBvh((std::filesystem::path(GAITLIFT_SHARED_DATA_DIR) / "mocap" / clip).string());
+  auto doc = bvh::ReadBvh(test::DataFile("mocap/" + clip));
   EXPECT_TRUE(doc.ok());
   synth::MocapReport mr;
   s.truth = *synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
@@ -64,7 +64,7 @@ StatusOr<JointTrajectories3d> SolveKnown(const Scene& s, ReconstructionReport* r
 
 TEST(RobustSolver, SideAndObliqueViewsAt1pxWithin30mm) {
   for (double yaw : {90.0, 60.0}) {
-    const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, yaw);
+    const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, yaw);
     ReconstructionReport report;
     auto est = SolveKnown(s, &report);
     ASSERT_TRUE(est.ok()) << est.status().message();
@@ -84,7 +84,7 @@ TEST(RobustSolver, SideAndObliqueViewsAt1pxWithin30mm) {
 // draws; 2 px; drops + mistracks; in image): MPJPE within -0.04 / +0.17 mm
 // in 72 cases, 1.5x faster in all.
 TEST(RobustSolver, OwnMinimiserStopsAtCeresOptimum) {
-  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 60.0, 0.05, 0.02);
+  const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 60.0, 0.05, 0.02);
   LegReconstructorOptions o;
   ReconstructionReport own_report, ceres_report;
   auto own = SolveKnown(s, &own_report, o);
@@ -108,10 +108,10 @@ TEST(RobustSolver, OwnMinimiserStopsAtCeresOptimum) {
 }
 
 // Feet do not skate: where the true ankle stands (the lower ankle, moving
-// under 0.3 m/s), the estimated one moves little. Measured at 1 px on this
-// walk: 0.10 m/s with the stance prior, 0.19 m/s without (truth 0.05).
+// under 0.3 m/s), the estimated one moves little. Measured at 1 px on the
+// SFU walk: 0.10 m/s with the stance prior, 0.19 m/s without (truth 0.05); on this one 0.11.
 TEST(RobustSolver, StanceAnklesStayPut) {
-  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 90.0);
+  const Scene s = MakeScene("cmu_ccrig_007_04.bvh", 1.0, 90.0);
   ReconstructionReport report;
   auto est = SolveKnown(s, &report);
   ASSERT_TRUE(est.ok()) << est.status().message();
@@ -180,6 +180,7 @@ double KneeFlexionDeg(const JointTrajectories3d& t, size_t f, Side side) {
 // the knee unbending and the thigh-sum prior; 40 mm (29 mm) after; 24 mm
 // (22 mm) with the foot-angle prior and the cycle links where seen edge-on.
 TEST(RobustSolver, WalkingAwayFromTheCameraKeepsKneesBendingBackwards) {
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_2_walk-turn-left_normal_001.bvh");
   const Scene s = MakeScene("bandai_2_walk-turn-left_normal_001.bvh", 1.0, 60.0);
   ReconstructionReport report;
   auto est = SolveKnown(s, &report);
@@ -211,6 +212,7 @@ double FootToShankDeg(const JointTrajectories3d& t, size_t f, Side side) {
 // with neither them nor the foot prior (the scene has the mirror to avoid),
 // 19 with the cycle links alone, 20 with both (the foot prior alone: 61).
 TEST(RobustSolver, WalkingAwayFromTheCameraKeepsTheFeetPointingForwards) {
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_2_walk-turn-left_normal_001.bvh");
   const Scene s = MakeScene("bandai_2_walk-turn-left_normal_001.bvh", 1.0, 60.0);
   struct Case {
     double foot_deg, cycle_deg, below_deg, above_deg;
@@ -237,6 +239,8 @@ TEST(RobustSolver, WalkingAwayFromTheCameraKeepsTheFeetPointingForwards) {
 // prior (near its median angle to the shank) is what keeps the joints in
 // place: MPJPE 31.7 mm without it, 28.9 with it.
 TEST(RobustSolver, NearlyHeadOnTheFootPriorKeepsTheLegsInPlace) {
+  // Measured on the SFU walk (on the CMU walks the prior neither helps nor hurts: +-1 mm).
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/sfu_nus_0005_Walking001.bvh");
   const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 30.0);
   double mpjpe_mm[2];
   for (int with : {0, 1}) {
@@ -263,6 +267,7 @@ double StepWidth(const JointTrajectories3d& t, size_t f) {
 // tilt keeps it: on the straight Bandai walk RMS error 45.0 mm with the legs'
 // own priors alone, 40.5 with the stance-width prior, MPJPE 21.1 -> 20.6.
 TEST(RobustSolver, TheStanceWidthPriorKeepsTheStepWidth) {
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_1_walk_normal_001.bvh");
   const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
   double width_rms_mm[2], mpjpe_mm[2];
   for (int with : {0, 1}) {
@@ -283,7 +288,7 @@ TEST(RobustSolver, TheStanceWidthPriorKeepsTheStepWidth) {
 }
 
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
-  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 90.0, 0.05, 0.02);
+  const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0.05, 0.02);
   ReconstructionReport report;
   auto est = SolveKnown(s, &report);
   ASSERT_TRUE(est.ok()) << est.status().message();
@@ -310,6 +315,7 @@ TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
 // Long inputs are solved in overlapping segments: the stitched result is as
 // accurate as one solve and the summary still says where scale and world come from.
 TEST(RobustSolver, SegmentsStitchAndKeepTheSummary) {
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_1_walk_normal_001.bvh");
   const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
   LegReconstructorOptions o;
   o.segment_s = 2.5;  // 6.5 s at 30 fps: four segments of 75 frames, 30 overlapping.
@@ -341,7 +347,7 @@ TEST(RobustSolver, SegmentsStitchAndKeepTheSummary) {
 }
 
 TEST(RobustSolver, FloorGivesTheScaleWhenLimbLengthsAreUnknown) {
-  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 0.5, 90.0);
+  const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 0.5, 90.0);
   ReconstructionReport report;
   auto est = ReconstructLegs(s.tracks, s.camera, LegReconstructorOptions(), &report);
   ASSERT_TRUE(est.ok()) << est.status().message();
@@ -351,7 +357,7 @@ TEST(RobustSolver, FloorGivesTheScaleWhenLimbLengthsAreUnknown) {
 }
 
 TEST(RobustSolver, WithoutExtrinsicsTheFloorIsUnderTheFeetAndNormalisedOnRequest) {
-  const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 0.5, 90.0);
+  const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 0.5, 90.0);
   camera::CameraModel no_pose = s.camera;
   no_pose.has_extrinsics = false;
   no_pose.cam_from_world_rotation.setIdentity();

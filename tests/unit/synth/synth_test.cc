@@ -13,7 +13,7 @@
 
 #include "gaitlift/io/tracks_csv.h"
 #include "gaitlift/synth/mocap_joints.h"
-#include "test_config.h"
+#include "test_data.h"
 
 namespace gaitlift::synth {
 namespace {
@@ -42,9 +42,7 @@ const std::vector<Clip> kClips = {
      0.0254},
 };
 
-std::string MocapPath(const std::string& f) {
-  return (std::filesystem::path(GAITLIFT_SHARED_DATA_DIR) / "mocap" / f).string();
-}
+std::string MocapPath(const std::string& f) { return test::DataFile("mocap/" + f); }
 
 // World positions (file units) of named nodes at every animation key, by
 // assimp's own BVH loader and node transforms.
@@ -89,6 +87,7 @@ class SynthClip : public ::testing::TestWithParam<Clip> {};
 
 TEST_P(SynthClip, PairwiseDistancesMatchAssimpForwardKinematicsWithin1mm) {
   const Clip& clip = GetParam();
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/" + clip.file);
   auto doc = bvh::ReadBvh(MocapPath(clip.file));
   ASSERT_TRUE(doc.ok()) << doc.status().message();
   MocapReport report;
@@ -116,6 +115,7 @@ TEST_P(SynthClip, PairwiseDistancesMatchAssimpForwardKinematicsWithin1mm) {
 
 TEST_P(SynthClip, BonesAreRigidLeftIsLeftAndFeetReachTheFloor) {
   const Clip& clip = GetParam();
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/" + clip.file);
   auto doc = bvh::ReadBvh(MocapPath(clip.file));
   ASSERT_TRUE(doc.ok());
   MocapReport report;
@@ -168,6 +168,7 @@ TEST_P(SynthClip, BonesAreRigidLeftIsLeftAndFeetReachTheFloor) {
 
 TEST_P(SynthClip, ZeroNoiseTracksReprojectTheTruthWithin1e6px) {
   const Clip& clip = GetParam();
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/" + clip.file);
   auto doc = bvh::ReadBvh(MocapPath(clip.file));
   ASSERT_TRUE(doc.ok());
   MocapReport report;
@@ -220,7 +221,7 @@ INSTANTIATE_TEST_SUITE_P(SharedMocap, SynthClip, ::testing::ValuesIn(kClips),
                          });
 
 TEST(Synth, NoiseIsSeededAndHasTheAskedSpread) {
-  auto doc = bvh::ReadBvh(MocapPath("sfu_nus_0005_Walking001.bvh"));
+  auto doc = bvh::ReadBvh(MocapPath("cmu_ccrig_007_04.bvh"));
   ASSERT_TRUE(doc.ok());
   MocapReport report;
   auto truth = MocapToJoints(*doc, MocapOptions(), &report);

@@ -12,7 +12,7 @@
 #include "gaitlift/synth/synth.h"
 #include "gaitlift/vision/calibration.h"
 #include "gaitlift/vision/render.h"
-#include "test_config.h"
+#include "test_data.h"
 
 namespace gaitlift::vision {
 namespace {
@@ -25,7 +25,8 @@ class TrackClip : public ::testing::TestWithParam<std::pair<const char*, double>
 
 TEST_P(TrackClip, WithinOnePixelRmsAndIdentitiesRight) {
   const auto [clip, yaw] = GetParam();
-  auto doc = bvh::ReadBvh((std::filesystem::path(GAITLIFT_SHARED_DATA_DIR) / "mocap" / (std::string(clip) + ".bvh")).string());
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/" + std::string(clip) + ".bvh");
+  auto doc = bvh::ReadBvh(test::DataFile("mocap/" + std::string(clip) + ".bvh"));
   ASSERT_TRUE(doc.ok());
   synth::MocapReport mr;
   auto truth = synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
@@ -64,7 +65,7 @@ TEST_P(TrackClip, WithinOnePixelRmsAndIdentitiesRight) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedMocap, TrackClip,
-                         ::testing::Values(std::make_pair("sfu_nus_0005_Walking001", 90.0),
+                         ::testing::Values(std::make_pair("cmu_ccrig_007_04", 90.0),
                                            std::make_pair("cmu_ccrig_002_01", 90.0),
                                            std::make_pair("bandai_2_walk-turn-left_normal_001", 60.0)),
                          [](const auto& info) {
