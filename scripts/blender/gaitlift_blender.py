@@ -1,7 +1,7 @@
 """Blender-side helpers for gaitlift (run inside Blender 3.4+ with --python).
 
 Imports a BVH or glTF/GLB made by gaitlift with the work-arounds Debian's
-Blender 3.4 needs (see ../shared/FORMATS.md):
+Blender 3.4 needs (see docs/formats.md and tests/integration):
 - its BVH importer opens files with mode 'rU', which Python 3.11 rejects;
 - its glTF importer uses numpy.bool, gone in NumPy 1.24;
 and sets the scene's frame rate and range from the clip.

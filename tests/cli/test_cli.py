@@ -1,4 +1,4 @@
-"""The gaitlift command line through its contracts (DESIGN.md): exit codes,
+"""The gaitlift command line through its contracts (docs/formats.md): exit codes,
 one-line errors naming file/line/field, and no partial output files."""
 import csv
 import json

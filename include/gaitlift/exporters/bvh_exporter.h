@@ -1,4 +1,4 @@
-// BVH writer following ../shared/FORMATS.md: Y-up; one ROOT with OFFSET 0 0 0
+// BVH writer following docs/formats.md: Y-up; one ROOT with OFFSET 0 0 0
 // and 6 channels (Xposition Yposition Zposition + 3 rotations); 3 rotation
 // channels on every other joint, one rotation order everywhere (ZXY by
 // default, the Biovision/CMU habit), Euler angles continuous from frame to

@@ -1,5 +1,5 @@
 // Keyframe comparison of two clips (BVH with BVH, glTF with glTF), by the
-// rules of ../shared/FORMATS.md "Comparing keyframes": hierarchy and names
+// rules of docs/formats.md "Comparing keyframes": hierarchy and names
 // must match exactly; rotations are compared as rotations (BVH Euler
 // channels rebuilt into matrices in each file's own channel order; glTF
 // quaternions with q == -q, angle 4 atan2(|q1 - s q2|, |q1 + s q2|));

@@ -1,4 +1,4 @@
-// glTF 2.0 writer (tinygltf) following ../shared/FORMATS.md: Y-up, metres,
+// glTF 2.0 writer (tinygltf) following docs/formats.md: Y-up, metres,
 // the figure facing +Z; one node per joint with its rest translation; a skin
 // with float inverse bind matrices (fourth row exactly 0 0 0 1) and a simple
 // skinned mannequin (a box per bone, each vertex bound to one joint) so the

@@ -1,4 +1,4 @@
-// The canonical tracks CSV (DESIGN.md "Tracks CSV") and the joints CSV
+// The canonical tracks CSV (docs/formats.md "Tracks CSV") and the joints CSV
 // ("Joints CSV"): readers that name the file, line and column of any problem,
 // and writers that produce text for an atomic write.
 //

@@ -1,4 +1,4 @@
-// The paper's method, faithfully (Pan & Ma 2003; ../shared/PAPER.md):
+// The paper's method, faithfully (Pan & Ma 2003; docs/paper/method.md):
 // joints on their bearing rays a = (x, y, f)/|.| at depths K (eq. 1);
 // rigidity (2) and coplanarity (3) measured by
 //   N1 = sum over frame pairs (j, l) and links of | |A1(j)-A2(j)| - |A1(l)-A2(l)| |   (4)

@@ -1,7 +1,7 @@
 // Camera calibration from views of a planar board (OpenCV calib3d):
 // intrinsics and distortion from many views, and optionally the floor's
 // pose from one view of the board lying on the floor, so that the world is
-// Y-up with the floor at y = 0 (DESIGN.md conventions).
+// Y-up with the floor at y = 0 (docs/formats.md, "Frames and units").
 #pragma once
 
 #include <functional>
