@@ -22,7 +22,11 @@ Command AddConvertCommand(CLI::App& app) {
   return {sub, [args](std::ostream& out, std::ostream& err) -> StatusOr<int> {
             GAITLIFT_RETURN_IF_ERROR(CheckExportPaths(args->exports, {args->solve.tracks, args->solve.camera}));
             if (!args->solve.camera_out.empty()) {
-              GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->solve.camera_out, {args->solve.tracks}, "--camera-out"));
+              std::vector<std::string> taken = args->exports.outputs;
+              taken.push_back(args->solve.tracks);
+              taken.push_back(args->solve.camera);
+              if (!args->exports.joints_out.empty()) taken.push_back(args->exports.joints_out);
+              GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->solve.camera_out, taken, "--camera-out"));
             }
             reconstruct::ReconstructionReport report;
             GAITLIFT_ASSIGN_OR_RETURN(JointTrajectories3d joints, RunSolve(args->solve, out, err, &report));

@@ -30,19 +30,25 @@ void AddExportOptions(CLI::App* sub, ExportArgs* a) {
 }
 
 Status CheckExportPaths(const ExportArgs& a, const std::vector<std::string>& inputs) {
-  std::vector<std::string> seen = inputs;
   for (const std::string& o : a.outputs) {
     const std::string l = ToLower(o);
     if (!EndsWith(l, ".bvh") && !EndsWith(l, ".glb") && !EndsWith(l, ".gltf")) {
       return InvalidArgument("-o " + o + ": unknown file type; expected a name ending in .bvh, .glb or .gltf");
     }
-    GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(o, seen, "-o"));
-    for (const std::string& s : seen) {
-      if (s == o) return InvalidArgument("-o " + o + ": named twice");
+    for (const std::string& s : a.outputs) {
+      if (&s == &o) break;
+      if (SamePath(s, o)) return InvalidArgument("-o " + o + ": named twice");
     }
-    seen.push_back(o);
+    GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(o, inputs, "-o"));
   }
-  if (!a.joints_out.empty()) GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(a.joints_out, seen, "--joints-out"));
+  if (!a.joints_out.empty()) {
+    for (const std::string& o : a.outputs) {
+      if (SamePath(o, a.joints_out)) {
+        return InvalidArgument("--joints-out " + a.joints_out + ": is also an -o output; choose another path");
+      }
+    }
+    GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(a.joints_out, inputs, "--joints-out"));
+  }
   if (a.skeleton != "mixamo" && a.skeleton != "mixamorig" && a.skeleton != "cmu") {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(a.skeleton, ec)) {
@@ -115,10 +121,10 @@ StatusOr<std::vector<PendingFile>> BuildExports(const JointTrajectories3d& joint
     GAITLIFT_ASSIGN_OR_RETURN(std::vector<PendingFile> files, Write(rig, clip, a));
     if (!a.joints_out.empty()) files.push_back({a.joints_out, io::FormatJointsCsv(RigJoints(rig, *map, clip, joints))});
     if (!quiet) {
-      out << "retarget: " << clip.num_frames() << " frames onto the " << rig.joints.size() << "-joint rig " << a.skeleton
-          << " (thighs " << rig.joints[map->up_leg[0]].name << "/" << rig.joints[map->up_leg[1]].name << ", shanks "
-          << rig.joints[map->leg[0]].name << "/" << rig.joints[map->leg[1]].name << ", pelvis "
-          << rig.joints[map->pelvis].name << ")\n";
+      out << "retarget: " << Count(static_cast<long long>(clip.num_frames()), "frame") << " onto the "
+          << rig.joints.size() << "-joint rig " << a.skeleton << " (thighs " << rig.joints[map->up_leg[0]].name << "/"
+          << rig.joints[map->up_leg[1]].name << ", shanks " << rig.joints[map->leg[0]].name << "/"
+          << rig.joints[map->leg[1]].name << ", pelvis " << rig.joints[map->pelvis].name << ")\n";
     }
     return files;
   }
@@ -134,10 +140,10 @@ StatusOr<std::vector<PendingFile>> BuildExports(const JointTrajectories3d& joint
     files.push_back({a.joints_out, io::FormatJointsCsv(retarget::AvatarJoints(avatar, clip, joints))});
   }
   if (!quiet) {
-    out << "retarget: " << clip.num_frames() << " frames at " << FormatFixed(1.0 / clip.frame_time_s, 3)
-        << " fps onto a " << avatar.skeleton.joints.size() << "-joint " << a.skeleton << " avatar (thigh "
-        << FormatFixed(body.thigh_m, 3) << ", shank " << FormatFixed(body.shank_m, 3) << ", pelvis "
-        << FormatFixed(2 * body.half_pelvis_m, 3) << (joints.normalised ? " leg lengths" : " m")
+    out << "retarget: " << Count(static_cast<long long>(clip.num_frames()), "frame") << " at "
+        << FormatFixed(1.0 / clip.frame_time_s, 3) << " fps onto a " << avatar.skeleton.joints.size() << "-joint "
+        << a.skeleton << " avatar (thigh " << FormatFixed(body.thigh_m, 3) << ", shank " << FormatFixed(body.shank_m, 3)
+        << ", pelvis " << FormatFixed(2 * body.half_pelvis_m, 3) << (joints.normalised ? " leg lengths" : " m")
         << "); joints within " << FormatFixed(rr.max_joint_error_m * 1000.0, 2)
         << (joints.normalised ? " thousandths of the leg" : " mm") << " of the input\n";
     for (const std::string& w : rr.warnings) out << "  warning: " << w << "\n";

@@ -1,6 +1,7 @@
 // gaitlift import: any tracker's output -> the canonical tracks CSV.
 #include "command_registry.h"
 #include "gaitlift/core/atomic_file.h"
+#include "gaitlift/core/text.h"
 #include "gaitlift/io/tracks_csv.h"
 #include "solve_options.h"
 
@@ -48,7 +49,8 @@ Command AddImportCommand(CLI::App& app) {
               for (const auto& row : t.points) {
                 for (const auto& o : row) seen += o.valid() ? 1 : 0;
               }
-              out << "import: " << args->input << " (" << used << "): " << t.num_frames() << " frames, " << seen
+              out << "import: " << args->input << " (" << used
+                  << "): " << Count(static_cast<long long>(t.num_frames()), "frame") << ", " << seen
                   << " observed points -> " << args->output << "\n";
             }
             return 0;

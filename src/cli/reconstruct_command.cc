@@ -23,8 +23,8 @@ Command AddReconstructCommand(CLI::App& app) {
   return {sub, [args](std::ostream& out, std::ostream& err) -> StatusOr<int> {
             GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(args->output, {args->solve.tracks, args->solve.camera}, "-o"));
             if (!args->solve.camera_out.empty()) {
-              GAITLIFT_RETURN_IF_ERROR(
-                  CheckOutputPath(args->solve.camera_out, {args->solve.tracks, args->output}, "--camera-out"));
+              GAITLIFT_RETURN_IF_ERROR(CheckOutputPath(
+                  args->solve.camera_out, {args->solve.tracks, args->solve.camera, args->output}, "--camera-out"));
             }
             reconstruct::ReconstructionReport report;
             GAITLIFT_ASSIGN_OR_RETURN(JointTrajectories3d joints, RunSolve(args->solve, out, err, &report));

@@ -122,8 +122,9 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
   GAITLIFT_RETURN_IF_ERROR(WriteFilesAtomically(files));
   if (a.quiet) return 0;
 
-  out << "synth: " << a.mocap << ": " << doc.joints.size() << " joints, " << truth->num_frames() << " frames at "
-      << FormatFixed(1.0 / doc.frame_time_s, 3) << " fps\n";
+  out << "synth: " << a.mocap << ": " << doc.joints.size() << " joints, "
+      << Count(static_cast<long long>(truth->num_frames()), "frame") << " at " << FormatFixed(1.0 / doc.frame_time_s, 3)
+      << " fps\n";
   for (const std::string& n : mocap_report.notes) out << "  " << n << "\n";
   if (placed) {
     const Eigen::Vector3d c = cam.CentreInWorld();

@@ -184,9 +184,10 @@ Command AddTrackCommand(CLI::App& app) {
             GAITLIFT_ASSIGN_OR_RETURN(Tracks2d t, v->track_markers(args->video, args->options, &report, std::ref(progress)));
             GAITLIFT_RETURN_IF_ERROR(WriteFileAtomically(args->output, io::FormatTracksCsv(t)));
             if (!args->quiet) {
-              out << "track: " << args->video << ": " << report.frames << " frames at " << FormatFixed(report.fps, 3)
-                  << " fps; markers found " << report.found << ", partly hidden (dropped) " << report.occluded
-                  << ", not seen " << report.missing << "\nwrote " << args->output << "\n";
+              out << "track: " << args->video << ": " << Count(static_cast<long long>(report.frames), "frame") << " at "
+                  << FormatFixed(report.fps, 3) << " fps; markers found " << report.found
+                  << ", partly hidden (dropped) " << report.occluded << ", not seen " << report.missing << "\nwrote "
+                  << args->output << "\n";
             }
             return 0;
           }};
@@ -228,7 +229,7 @@ Command AddPreviewCommand(CLI::App& app) {
                                       v->write_preview(args->output, cam, joints, tracks ? &*tracks : nullptr, o));
             for (const std::string& w : f.warnings) err << "warning: " << w << "\n";
             if (!args->quiet) {
-              out << "preview: " << joints.num_frames() << " frames\n";
+              out << "preview: " << Count(static_cast<long long>(joints.num_frames()), "frame") << "\n";
               for (const std::string& p : {f.video, f.contact_sheet, f.angles, f.trajectories}) {
                 if (!p.empty()) out << "wrote " << p << "\n";
               }

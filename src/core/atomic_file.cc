@@ -144,6 +144,15 @@ Status WriteFilesAtomically(const std::vector<PendingFile>& files) {
   return Status::Ok();
 }
 
+bool SamePath(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  std::error_code ec, ec2;
+  const fs::path pa = fs::weakly_canonical(fs::absolute(a, ec), ec);
+  const fs::path pb = fs::weakly_canonical(fs::absolute(b, ec2), ec2);
+  if (ec || ec2) return false;
+  return pa == pb;
+}
+
 Status CheckOutputPath(const std::string& output, const std::vector<std::string>& inputs, const std::string& what) {
   if (output.empty()) return InvalidArgument(what + ": empty output path");
   std::error_code ec;
@@ -154,8 +163,9 @@ Status CheckOutputPath(const std::string& output, const std::vector<std::string>
   }
   for (const std::string& in : inputs) {
     if (in.empty()) continue;
-    if (fs::exists(output, ec) && fs::exists(in, ec) && fs::equivalent(output, in, ec)) {
-      return InvalidArgument(what + " " + output + ": is also an input file; choose another output path");
+    if (SamePath(output, in) || (fs::exists(output, ec) && fs::exists(in, ec) && fs::equivalent(output, in, ec))) {
+      return InvalidArgument(what + " " + output + ": is also an input file or another output (" + in +
+                             "); choose another path");
     }
   }
   return Status::Ok();

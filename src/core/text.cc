@@ -183,4 +183,10 @@ std::string ToLower(std::string_view s) {
   return out;
 }
 
+std::string Count(long long n, std::string_view noun) {
+  std::string out = std::to_string(n) + " " + std::string(noun);
+  if (n != 1 && n != -1) out += "s";
+  return out;
+}
+
 }  // namespace gaitlift

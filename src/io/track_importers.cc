@@ -69,6 +69,15 @@ StatusOr<std::map<Joint, std::string>> ParseJointMap(const std::string& text) {
     const std::string_view j = Trim(item.substr(0, eq)), name = Trim(item.substr(eq + 1));
     const std::optional<Joint> joint = JointFromName(j);
     if (!joint) return InvalidArgument("--joint-map: '" + std::string(j) + "' is not a joint (LHip LKnee LAnkle LHeel LToe RHip RKnee RAnkle RHeel RToe MidHip)");
+    if (name.empty()) return InvalidArgument("--joint-map: '" + std::string(item) + "' names no tracker point");
+    if (m.count(*joint)) return InvalidArgument("--joint-map: " + std::string(j) + " is mapped twice");
+    for (const auto& [other, other_name] : m) {
+      if (other_name == name) {
+        return InvalidArgument("--joint-map: '" + std::string(name) + "' is given to both " +
+                               std::string(JointName(other)) + " and " + std::string(j) +
+                               "; each joint needs a tracker point of its own");
+      }
+    }
     m[*joint] = std::string(name);
   }
   return m;

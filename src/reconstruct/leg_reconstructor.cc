@@ -59,11 +59,12 @@ Status LegReconstructorOptions::Validate() const {
 }
 
 std::string ReconstructionReport::BriefReport() const {
-  std::string s = solver + ": " + std::to_string(frames) + " frames" +
-                  (input_frames > frames ? " (of " + std::to_string(input_frames) + ")" : "") + ", " + std::to_string(windows) + " " +
-                  (solver == "ga" ? "planes" : "heading windows") + ", " + std::to_string(observations) +
-                  " observations, RMS reprojection " + FormatFixed(rms_reprojection_error_px, 3) + " px, " +
-                  std::to_string(outliers) + " outliers, " + std::to_string(filled) + " joint-frames filled\n";
+  std::string s = solver + ": " + Count(static_cast<long long>(frames), "frame") +
+                  (input_frames > frames ? " (of " + std::to_string(input_frames) + ")" : "") + ", " +
+                  std::to_string(windows) + " " + (solver == "ga" ? "planes" : "heading windows") + ", " +
+                  std::to_string(observations) + " observations, RMS reprojection " +
+                  FormatFixed(rms_reprojection_error_px, 3) + " px, " + std::to_string(outliers) + " outliers, " +
+                  std::to_string(filled) + " joint-frames filled\n";
   const std::string unit = metric ? " m" : " (leg length 1)";
   s += "  limbs: thigh " + FormatFixed(thigh_m, 4) + unit + ", shank " + FormatFixed(shank_m, 4) + unit +
        ", pelvis " + FormatFixed(pelvis_width_m, 4) + unit + "; scale from " + scale_source + "; world from " +
@@ -100,7 +101,7 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
   in.toe = both(Joint::kLToe, Joint::kRToe);
   in.heel = both(Joint::kLHeel, Joint::kRHeel);
   const size_t n = tracks.num_frames();
-  if (n < 4) return InvalidArgument("tracks: " + std::to_string(n) + " frames; at least 4 are needed");
+  if (n < 4) return InvalidArgument("tracks: " + Count(static_cast<long long>(n), "frame") + "; at least 4 are needed");
   if (tracks.frames.back() - tracks.frames.front() + 1 != static_cast<long long>(n)) {
     return InvalidArgument("tracks: frame numbers have gaps (frame " + std::to_string(tracks.frames.front()) +
                            " to " + std::to_string(tracks.frames.back()) + " in " + std::to_string(n) +

@@ -129,6 +129,20 @@ class Synth(CliTestCase):
         self.assertBadInput(["synth", bvh, "-o", bvh], ["also an input"], [bvh])
         self.assertBadInput(["synth", bvh, "-o", self.dir / "no" / "x.csv"], ["does not exist"])
 
+    def test_outputs_that_collide_are_refused_before_any_work(self):
+        tracks = self.dir / "t.csv"
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", tracks)
+        self.assertEqual(rc, 0, err[-400:])
+        cam = self.dir / "t.camera.yaml"
+        bvh, glb = self.dir / "a.bvh", self.dir / "a.glb"
+        base = ["convert", tracks, "--camera", cam]
+        self.assertBadInput(base + ["-o", bvh, "--joints-out", bvh], ["--joints-out", "is also an -o output"], [bvh])
+        # The same file spelled two ways is still the same file.
+        self.assertBadInput(base + ["-o", bvh, "-o", self.dir / "." / "a.bvh"], ["named twice"], [bvh])
+        self.assertBadInput(base + ["-o", glb, "--joints-out", tracks], ["--joints-out", "also an input"], [glb])
+        self.assertBadInput(base + ["-o", glb, "--camera-out", cam],
+                            ["--camera-out"], [glb])
+
     def test_bad_options(self):
         out = self.dir / "out.csv"
         self.assertBadInput(["synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", out, "--noise-px", "-1"],

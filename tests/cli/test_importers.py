@@ -180,6 +180,13 @@ class Importers(CliTestCase):
         dlc = SHARED / "keypoints_2d" / "deeplabcut" / "vid1_camera-1DLC_resnet50_TESTNov4shuffle1_10filtered.csv"
         self.assertBadInput(["import", dlc, "-o", out], ["no body part looks like a leg joint", "--joint-map"], [out])
         self.assertBadInput(["import", dlc, "-o", out, "--joint-map", "LHip=nope"], ["--joint-map", "'nope'"], [out])
+        # A joint map that would silently lose or merge a joint.
+        self.assertBadInput(["import", dlc, "-o", out, "--joint-map", "LHip=Hand,LHip=Finger1"],
+                            ["--joint-map", "LHip is mapped twice"], [out])
+        self.assertBadInput(["import", dlc, "-o", out, "--joint-map", "LHip=Hand,LKnee=Hand"],
+                            ["--joint-map", "'Hand' is given to both LHip and LKnee"], [out])
+        self.assertBadInput(["import", dlc, "-o", out, "--joint-map", "LHip="],
+                            ["--joint-map", "names no tracker point"], [out])
         mp = SHARED / "keypoints_2d" / "mediapipe" / "pose_landmarks.pbtxt"
         self.assertBadInput(["import", mp, "-o", out], ["image size"], [out])
 

@@ -26,6 +26,10 @@ Status WriteFilesAtomically(const std::vector<PendingFile>& files);
 
 // Refuses an output path that names the same file as one of the inputs, or a
 // folder, or lies in a folder that does not exist. `what` names the option.
+// Whether two paths name the same file (after making them absolute and
+// resolving what exists of them), whether or not it exists yet.
+bool SamePath(const std::string& a, const std::string& b);
+
 Status CheckOutputPath(const std::string& output, const std::vector<std::string>& inputs,
                        const std::string& what);
 

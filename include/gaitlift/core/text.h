@@ -55,4 +55,7 @@ bool IEquals(std::string_view a, std::string_view b);
 bool EndsWith(std::string_view s, std::string_view suffix);
 std::string ToLower(std::string_view s);
 
+// "1 frame", "2 frames": a count and its noun, singular for one.
+std::string Count(long long n, std::string_view noun);
+
 }  // namespace gaitlift

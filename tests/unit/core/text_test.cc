@@ -80,5 +80,11 @@ TEST(FormatFixed, MatchesToCharsDigitForDigit) {
   EXPECT_EQ(out, "x -12.346");
 }
 
+TEST(Count, OneIsSingular) {
+  EXPECT_EQ(Count(1, "frame"), "1 frame");
+  EXPECT_EQ(Count(0, "frame"), "0 frames");
+  EXPECT_EQ(Count(2, "segment"), "2 segments");
+}
+
 }  // namespace
 }  // namespace gaitlift
