@@ -1,6 +1,6 @@
 %YAML:1.0
 ---
-# camera placed by gaitlift synth beside /work/main/assets/demo/walk_procedural.bvh
+# camera placed by gaitlift synth beside walk_procedural.bvh
 image_width: 640
 image_height: 480
 camera_matrix: !!opencv-matrix

@@ -159,16 +159,68 @@ def lowest_mesh_point(first, count):
     return out
 
 
+def _is_skinned_by(obj, arm):
+    return obj.type == "MESH" and any(m.type == "ARMATURE" and m.object == arm for m in obj.modifiers)
+
+
+def add_stick_figure(arm):
+    """A BVH is bones only, and bones do not render: gives each bone a thin
+    double pyramid from its head to its tail, skinned to it (one vertex group
+    per bone, an Armature modifier), so a render shows the pose. Does nothing
+    when a mesh is already skinned to the armature (a glTF avatar)."""
+    from mathutils import Vector
+    if any(_is_skinned_by(o, arm) for o in bpy.context.scene.objects):
+        return None
+    verts, faces, groups = [], [], []
+    for bone in arm.data.bones:
+        head, tail = bone.head_local, bone.tail_local
+        axis = tail - head
+        if axis.length < 1e-6:
+            continue
+        q = axis.to_track_quat("Z", "Y")
+        x, y = q @ Vector((1, 0, 0)), q @ Vector((0, 1, 0))
+        r = max(0.008, 0.07 * axis.length)
+        waist = head + 0.2 * axis
+        base = len(verts)
+        verts += [waist + (x * dx + y * dy) * r for dx, dy in ((1, 0), (0, 1), (-1, 0), (0, -1))] + [head, tail]
+        for i in range(4):
+            j = (i + 1) % 4
+            faces += [(base + 4, base + j, base + i), (base + 5, base + i, base + j)]
+        groups.append((bone.name, list(range(base, base + 6))))
+    mesh = bpy.data.meshes.new("gaitlift_sticks")
+    mesh.from_pydata([tuple(v) for v in verts], [], faces)
+    obj = bpy.data.objects.new("gaitlift_sticks", mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    obj.matrix_world = arm.matrix_world.copy()
+    for name, indices in groups:
+        obj.vertex_groups.new(name=name).add(indices, 1.0, "REPLACE")
+    obj.modifiers.new("Armature", "ARMATURE").object = arm
+    material = bpy.data.materials.new("gaitlift_sticks")
+    material.diffuse_color = (0.85, 0.12, 0.05, 1.0)  # What the Workbench render draws.
+    mesh.materials.append(material)
+    return obj
+
+
 def render_frame(path_png, frame, resolution=(640, 480)):
-    """Renders one frame with a camera that looks at the armature from the side."""
+    """Renders one frame with a camera that looks at the armature from the
+    side; a bare armature (a BVH) is drawn as a stick figure."""
+    from mathutils import Vector
     scene = bpy.context.scene
-    scene.frame_set(frame)
     arm = [o for o in scene.objects if o.type == "ARMATURE"][0]
+    add_stick_figure(arm)
+    # Side on to the walk: the camera looks across the root's travel over the clip.
+    scene.frame_set(scene.frame_start)
+    start = arm.matrix_world @ arm.pose.bones[0].head
+    scene.frame_set(scene.frame_end)
+    travel = arm.matrix_world @ arm.pose.bones[0].head - start
+    travel.z = 0.0
+    side = Vector((-travel.y, travel.x, 0.0)).normalized() if travel.length > 0.2 else Vector((1.0, 0.0, 0.0))
+    scene.frame_set(frame)
     hips = arm.matrix_world @ arm.pose.bones[0].head
     cam_data = bpy.data.cameras.new("gaitlift_camera")
     cam = bpy.data.objects.new("gaitlift_camera", cam_data)
     scene.collection.objects.link(cam)
-    cam.location = (hips.x + 4.5, hips.y - 0.5, 1.0)
+    cam.location = (hips.x + 4.5 * side.x, hips.y + 4.5 * side.y, 1.0)
     direction = hips - cam.location
     direction.z = 0.0
     cam.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()

@@ -108,8 +108,10 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
     }
   }
   if (placed) {
+    // The clip's file name, not its path: the camera file may be committed or shared.
+    const std::string clip_name = std::filesystem::path(a.mocap).filename().string();
     GAITLIFT_ASSIGN_OR_RETURN(std::string yaml,
-                              camera::FormatCameraYaml(cam, "camera placed by gaitlift synth beside " + a.mocap + grown));
+                              camera::FormatCameraYaml(cam, "camera placed by gaitlift synth beside " + clip_name + grown));
     files.push_back({cam_path, yaml});
   }
   files.insert(files.begin(), PendingFile{a.output, io::FormatTracksCsv(tracks)});

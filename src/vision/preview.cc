@@ -57,6 +57,12 @@ void DrawTracked(cv::Mat* img, const Tracks2d& t, size_t f, double s) {
   }
 }
 
+// Decimals that tell ticks `step` apart (a 0.3 m range is not labelled 0, 0, 0, 1).
+int TickDecimals(double step) {
+  if (!(step > 0) || !std::isfinite(step)) return 0;
+  return std::clamp(static_cast<int>(std::ceil(-std::log10(step) + 1e-9)), 0, 4);
+}
+
 // A line plot of several series against time into `img`'s rectangle `r`.
 void Plot(cv::Mat* img, cv::Rect r, const std::string& title, const std::vector<double>& t,
           const std::vector<std::pair<const std::vector<double>*, cv::Scalar>>& series, const std::string& unit) {
@@ -82,15 +88,16 @@ void Plot(cv::Mat* img, cv::Rect r, const std::string& title, const std::vector<
   const double t0 = t.front(), t1 = t.back() > t.front() ? t.back() : t.front() + 1;
   auto X = [&](double v) { return area.x + (v - t0) / (t1 - t0) * area.width; };
   auto Y = [&](double v) { return area.y + area.height - (v - lo) / (hi - lo) * area.height; };
+  const int value_decimals = TickDecimals((hi - lo) / 4), time_decimals = std::max(1, TickDecimals((t1 - t0) / 4));
   for (int k = 0; k <= 4; ++k) {  // Value ticks.
     const double v = lo + (hi - lo) * k / 4;
     cv::line(*img, cv::Point(area.x - 4, static_cast<int>(Y(v))), cv::Point(area.x, static_cast<int>(Y(v))), cv::Scalar(80, 80, 80));
-    cv::putText(*img, FormatFixed(v, 0), cv::Point(r.x + 5, static_cast<int>(Y(v)) + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+    cv::putText(*img, FormatFixed(v, value_decimals), cv::Point(r.x + 5, static_cast<int>(Y(v)) + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   }
   for (int k = 0; k <= 4; ++k) {  // Time ticks.
     const double v = t0 + (t1 - t0) * k / 4;
-    cv::putText(*img, FormatFixed(v, 1) + (k == 4 ? " s" : ""), cv::Point(static_cast<int>(X(v)) - (k == 4 ? 24 : 10), area.y + area.height + 16),
+    cv::putText(*img, FormatFixed(v, time_decimals) + (k == 4 ? " s" : ""), cv::Point(static_cast<int>(X(v)) - (k == 4 ? 24 : 10), area.y + area.height + 16),
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   }
   cv::putText(*img, unit, cv::Point(r.x + 5, r.y + 20), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);

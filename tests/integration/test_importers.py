@@ -16,6 +16,7 @@ sys.path.insert(0, str(HERE.parent / "cli"))
 sys.path.insert(0, str(HERE))
 from cli_support import MOCAP, SHARED, run  # noqa: E402
 import compare_blender  # noqa: E402
+from png_read import read_png  # noqa: E402  (tests/support, on the path through cli_support)
 
 SOURCE = pathlib.Path(os.environ.get("GAITLIFT_SOURCE_DIR", HERE.parent.parent))
 BLENDER = os.environ.get("BLENDER", "blender")
@@ -180,6 +181,20 @@ class Importers(unittest.TestCase):
             p = subprocess.run([ASSIMP, "info", str(self.dir / f)], capture_output=True, text=True, timeout=300)
             self.assertEqual(p.returncode, 0, f + ": " + p.stdout[-2000:] + p.stderr[-2000:])
             self.assertIn("Animations:", p.stdout)
+
+    def test_a_rendered_bvh_shows_the_walker(self):
+        # scripts/blender-import --render: a BVH is bones only, which do not render; the walker must show
+        # as a figure of a person's height, not an empty floor.
+        png, blend = self.dir / "walk.png", self.dir / "walk.blend"
+        p = subprocess.run([str(SOURCE / "scripts" / "blender-import"), str(self.dir / "walk.bvh"), "-o", str(blend),
+                            "--render", str(png)], capture_output=True, text=True, timeout=600, env=blender_env())
+        self.assertEqual(p.returncode, 0, p.stdout[-2000:] + p.stderr[-2000:])
+        width, height, ch, rows = read_png(png)
+        figure = [(x, y) for y, row in enumerate(rows) for x in range(width)
+                  if row[x * ch] > 120 and row[x * ch] > 2 * row[x * ch + 1] and row[x * ch] > 2 * row[x * ch + 2]]
+        self.assertGreater(len(figure), 500, "the render shows no figure")
+        ys = [y for _, y in figure]
+        self.assertGreater(max(ys) - min(ys), height // 4, "the figure is not a person's height in the frame")
 
     def test_joints_out_is_the_reconstruction_to_within_a_millimetre(self):
         # The avatar is sized to the subject: its joints land on the reconstructed points.
