@@ -97,11 +97,24 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
     }
     return false;
   };
+  const size_t n = tracks.num_frames();
+  if (n < 4) return InvalidArgument("tracks: " + Count(static_cast<long long>(n), "frame") + "; at least 4 are needed");
+  if (options.solver == SolverKind::kRobust) {
+    // The default solver fits a walker: one leg alone leaves its scale and
+    // heading free (it converged on millimetre-long thighs), so say so here.
+    std::string missing;
+    for (Joint j : {Joint::kLHip, Joint::kLKnee, Joint::kLAnkle, Joint::kRHip, Joint::kRKnee, Joint::kRAnkle}) {
+      if (!observed(j)) missing += std::string(missing.empty() ? "" : " ") + std::string(JointName(j));
+    }
+    if (!missing.empty()) {
+      return InvalidArgument("tracks: no " + missing +
+                             " points; the robust solver needs the hip, knee and ankle of both legs (track both legs "
+                             "or map them with --joint-map)");
+    }
+  }
   auto both = [&](Joint l, Joint r) { return (!in.legs[0] || observed(l)) && (!in.legs[1] || observed(r)); };
   in.toe = both(Joint::kLToe, Joint::kRToe);
   in.heel = both(Joint::kLHeel, Joint::kRHeel);
-  const size_t n = tracks.num_frames();
-  if (n < 4) return InvalidArgument("tracks: " + Count(static_cast<long long>(n), "frame") + "; at least 4 are needed");
   if (tracks.frames.back() - tracks.frames.front() + 1 != static_cast<long long>(n)) {
     return InvalidArgument("tracks: frame numbers have gaps (frame " + std::to_string(tracks.frames.front()) +
                            " to " + std::to_string(tracks.frames.back()) + " in " + std::to_string(n) +

@@ -167,12 +167,14 @@ class Synth(CliTestCase):
 class TracksInput(CliTestCase):
     """Bad tracks CSVs through reconstruct and convert: exit 2, one line, no output."""
 
-    HEAD = "frame,time,LHip_x,LHip_y,LKnee_x,LKnee_y,LAnkle_x,LAnkle_y\n"
+    HEAD = "frame,time,LHip_x,LHip_y,LKnee_x,LKnee_y,LAnkle_x,LAnkle_y,RHip_x,RHip_y,RKnee_x,RKnee_y,RAnkle_x,RAnkle_y\n"
+    RIGHT = ",310,200,315,260,312,320"  # The right leg's points, appended to a row written out by hand.
 
     def rows(self, n=6, **edit):
         out = []
         for f in range(n):
-            out.append(f"{f},{f / 30},{300 + f},{200},{305 + f},{260},{302 + f},{320}")
+            out.append(f"{f},{f / 30},{300 + f},{200},{305 + f},{260},{302 + f},{320},{310 + f},{200},{315 + f},{260},"
+                       f"{312 + f},{320}")
         return out
 
     def case(self, text, expect):
@@ -183,20 +185,24 @@ class TracksInput(CliTestCase):
 
     def test_bad_tracks(self):
         r = self.rows()
-        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0666,inf,200,307,260,304,320"] + r[3:]) + "\n", ["line 4", "not finite"])
-        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0666,abc,200,307,260,304,320"] + r[3:]) + "\n", ["line 4", "LHip_x", "not a number"])
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0666,inf,200,307,260,304,320" + self.RIGHT] + r[3:]) + "\n", ["line 4", "not finite"])
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0666,abc,200,307,260,304,320" + self.RIGHT] + r[3:]) + "\n", ["line 4", "LHip_x", "not a number"])
         self.case(self.HEAD + "\n".join(r[:3] + [r[1]] + r[4:]) + "\n", ["line 5", "frame 1 does not follow frame 2"])
-        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0333,302,200,307,260,304,320"] + r[3:]) + "\n", ["time", "does not increase"])
-        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0666,302,200,307"] + r[3:]) + "\n", ["line 4", "expected 8"])
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0333,302,200,307,260,304,320" + self.RIGHT] + r[3:]) + "\n", ["time", "does not increase"])
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0.0666,302,200,307"] + r[3:]) + "\n", ["line 4", "expected 14"])
         self.case(self.HEAD.replace("LKnee_x", "LHip_x") + "\n".join(r) + "\n", ["appears twice"])
-        self.case(self.HEAD + "\n".join(r[:2] + ["2,0,066,302,200,307,260,304,320"] + r[3:]) + "\n", ["comma decimal"])
+        self.case(self.HEAD + "\n".join(r[:2] + ["2,0,066,302,200,307,260,304,320" + self.RIGHT] + r[3:]) + "\n", ["comma decimal"])
         self.case("frame,time,LHip_x,LHip_y\n" + "\n".join(f"{f},{f / 30},1,2" for f in range(6)) + "\n", ["hip, knee and ankle"])
         self.case(self.HEAD + "\n".join(r[:3]) + "\n", ["at least 4"])
+        # One leg tracked: refused before the solve, naming the points that are missing.
+        one_leg = "frame,time,LHip_x,LHip_y,LKnee_x,LKnee_y,LAnkle_x,LAnkle_y\n" + "".join(
+            f"{f},{f / 30},{300 + f},200,{305 + f},260,{302 + f},320\n" for f in range(8))
+        self.case(one_leg, ["no RHip RKnee RAnkle points", "both legs"])
         self.case("", ["empty"])
 
     def test_missing_points_are_not_errors_and_bom_crlf_are_accepted(self):
         r = self.rows(40)
-        text = "\ufeff" + self.HEAD.replace("\n", "\r\n") + "\r\n".join(r[:5] + ["5,0.1666,,,nan,nan,310,320"] + r[6:]) + "\r\n"
+        text = "\ufeff" + self.HEAD.replace("\n", "\r\n") + "\r\n".join(r[:5] + ["5,0.1666,,,nan,nan,310,320" + self.RIGHT] + r[6:]) + "\r\n"
         good = self.write("good.csv", text)
         rc, out, err = run("reconstruct", good, "--camera", "paper", "-o", self.dir / "j.csv", "--thigh", "0.4", "--shank", "0.4")
         self.assertEqual(rc, 0, err)
