@@ -122,6 +122,11 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
                   "reference: the same optimum, ~3x slower)")
       ->check(CLI::IsMember({"own", "ceres"}))
       ->capture_default_str();
+  sub->add_option("--factor-order", a->factor_order,
+                  "The own minimiser's elimination order: amd (approximate minimum degree, SuiteSparse's AMD) or time\n"
+                  "(frame by frame: more fill where links span a gait cycle); for comparing them (docs/benchmarks.md)")
+      ->check(CLI::IsMember({"amd", "time"}))
+      ->capture_default_str();
   sub->add_option("--threads", a->threads,
                   "Threads for the segments of long sequences and for writing the BVH (0: one per core); the output never depends on it")
       ->check(CLI::Range(0, 1024))
@@ -215,6 +220,7 @@ StatusOr<std::pair<int, int>> ParseImageSize(const std::string& text) {
 Status PrepareSolveOptions(SolveArgs& a) {
   a.options.solver = a.solver == "ga" ? reconstruct::SolverKind::kGa : reconstruct::SolverKind::kRobust;
   a.options.ceres_minimiser = a.minimiser == "ceres";
+  a.options.factor_in_time_order = a.factor_order == "time";
   if (a.thigh_m > 0 || a.shank_m > 0) {
     a.options.thigh_m = a.thigh_m;
     a.options.shank_m = a.shank_m;

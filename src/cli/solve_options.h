@@ -16,6 +16,7 @@ struct SolveArgs {
   std::string tracks, camera, camera_name;
   std::string solver = "robust";
   std::string minimiser = "own";
+  std::string factor_order = "amd";
   double thigh_m = 0, shank_m = 0, height_m = 0;
   bool normalise = false;
   bool quiet = false;

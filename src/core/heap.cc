@@ -65,7 +65,7 @@ void ConfigureHeapForInput(std::size_t input_bytes) {
   if (want <= kSolverHeapBytes) return;
   // Not under AddressSanitizer: its allocator is not glibc's, and it would
   // poison and quarantine the gigabytes allocated here.
-#if defined(__linux__) && defined(__GLIBC__) && defined(MADV_HUGEPAGE) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__linux__) && defined(__GLIBC__) && defined(MADV_HUGEPAGE) && !GAITLIFT_SANITIZED_ALLOCATOR
   // Blocks below 1.5 GiB from the heap; -1: never trimmed, so the freed
   // span stays (mallopt takes an int, hence chunks of 1 GiB).
   mallopt(M_MMAP_THRESHOLD, static_cast<int>(1536 * kMiB));

@@ -16,7 +16,9 @@ if(NOT pybind11_FOUND OR NOT Python_FOUND)
 endif()
 
 set(GAITLIFT_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/gaitlift)
-pybind11_add_module(_gaitlift bindings.cc)
+# NO_EXTRAS: no link-time optimisation (its serial pass over every library cost the build minutes; the
+# bindings only call into the libraries) and no strip.
+pybind11_add_module(_gaitlift NO_EXTRAS bindings.cc)
 target_include_directories(_gaitlift PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)
 target_link_libraries(_gaitlift PRIVATE gaitlift::cli gaitlift::io gaitlift::camera gaitlift::reconstruct
                       gaitlift::export_diff CLI11::CLI11)

@@ -84,7 +84,13 @@ LeastSquaresProblem::Summary LeastSquaresProblem::SolveWithCeres(const Options& 
     }
   }
   ceres::Solver::Options so;
+  // Configured for this problem: analytic cost functions at the blocks' own
+  // sizes, the normal equations factorised by SuiteSparse's CHOLMOD after its
+  // fill-reducing (AMD) ordering, one symbolic analysis per solve.
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  }
   so.trust_region_strategy_type =
       options.step == Step::kDogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
   so.max_num_iterations = options.max_iterations;
@@ -717,9 +723,10 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
     }
   }
   sum.final_cost = cost;
-  char line[160];
-  std::snprintf(line, sizeof line, "Own %s: iterations %d, initial cost %.6e, final cost %.6e, %s",
-                dogleg ? "dogleg" : "Levenberg-Marquardt", sum.iterations, sum.initial_cost, sum.final_cost, why);
+  char line[224];
+  std::snprintf(line, sizeof line, "Own %s: iterations %d, initial cost %.6e, final cost %.6e, factor %lld entries, %s",
+                dogleg ? "dogleg" : "Levenberg-Marquardt", sum.iterations, sum.initial_cost, sum.final_cost,
+                cholesky_.nonzeros(), why);
   sum.message = line;
   return sum;
 }

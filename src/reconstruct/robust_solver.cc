@@ -1014,7 +1014,8 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // at a higher cost (bandai_2 at 60 deg: 60 iterations at the cap, MPJPE 28.8 -> 32.7 mm) and LM's
   // damping does better.
   so.step = stage == 0 && alt_ ? LeastSquaresProblem::Step::kLevenbergMarquardt : LeastSquaresProblem::Step::kDogleg;
-  so.ordering = LeastSquaresProblem::Ordering::kMinimumDegree;
+  so.ordering = o_.factor_in_time_order ? LeastSquaresProblem::Ordering::kKeys
+                                        : LeastSquaresProblem::Ordering::kMinimumDegree;
   so.max_iterations = max_iterations > 0 ? max_iterations : o_.max_iterations;  // One solve is sequential (threads work across segments), so bytes never depend on them.
   // Measured on the six walking clips at 1 px (side and 60 deg, with Ceres's LM): 1e-6 / 1e-7
   // take ~30 % fewer iterations than 1e-8 / 1e-9 for the same MPJPE (to 0.1 mm); 1e-4 costs up

@@ -17,7 +17,7 @@
 namespace {
 
 // Some readers take paths: the input goes into a private temporary file.
-std::string TempFile(const uint8_t* data, size_t size, const char* suffix) {
+[[maybe_unused]] std::string TempFile(const uint8_t* data, size_t size, const char* suffix) {
   static const std::string dir = [] {
     char tmpl[] = "/tmp/gaitlift_fuzz_XXXXXX";
     const char* d = mkdtemp(tmpl);
@@ -32,7 +32,7 @@ std::string TempFile(const uint8_t* data, size_t size, const char* suffix) {
   return path;
 }
 
-void Check(bool ok) {
+[[maybe_unused]] void Check(bool ok) {
   if (!ok) __builtin_trap();
 }
 

@@ -8,6 +8,19 @@
 
 #include <cstddef>
 
+// 1 when a sanitizer's allocator replaces glibc's malloc (GCC says so with
+// __SANITIZE_*__, clang with __has_feature): the heap tuning is then off.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define GAITLIFT_SANITIZED_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define GAITLIFT_SANITIZED_ALLOCATOR 1
+#endif
+#endif
+#ifndef GAITLIFT_SANITIZED_ALLOCATOR
+#define GAITLIFT_SANITIZED_ALLOCATOR 0
+#endif
+
 namespace gaitlift {
 
 // Grows the calling thread's malloc arena by `bytes` and advises the kernel

@@ -84,6 +84,7 @@ struct LegReconstructorOptions {
   double floor_change_m = 0.002;     // How much that height may drift from one window to the next.
   int max_iterations = 60;
   bool ceres_minimiser = false;      // Ceres's trust-region minimiser (the reference) instead of gaitlift's own.
+  bool factor_in_time_order = false; // The own minimiser eliminates frame by frame instead of by minimum degree.
   int num_threads = 1;               // Segments solved in parallel; results are identical for any count.
   double segment_s = 30.0;           // Long sequences are solved in segments this long (1 s overlaps).
   std::uint64_t seed = 1;            // For the GA.

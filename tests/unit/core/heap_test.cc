@@ -15,7 +15,7 @@ namespace {
 
 // Whether glibc's malloc serves this process (not a sanitizer's allocator).
 bool GlibcMalloc() {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || !defined(__GLIBC__)
+#if GAITLIFT_SANITIZED_ALLOCATOR || !defined(__GLIBC__)
   return false;
 #else
   return true;
