@@ -19,10 +19,13 @@ LeastSquaresProblem::~LeastSquaresProblem() = default;
 
 int LeastSquaresProblem::BlockOf(double* x, int size) {
   const auto [it, added] = index_.emplace(x, static_cast<int>(blocks_.size()));
+  if (!added && blocks_[it->second].size != size && misuse_.empty()) {
+    misuse_ = "a parameter block registered with " + std::to_string(blocks_[it->second].size) +
+              " entries is used again with " + std::to_string(size);
+  }
   if (added) {
-    if (size > 32) {  // Entry masks (free entries, DependsOnEntries) are 32 bits: a programming error.
-      std::fprintf(stderr, "LeastSquaresProblem: a parameter block of %d entries (at most 32)\n", size);
-      std::abort();
+    if (size > 32 && misuse_.empty()) {  // Entry masks (free entries, DependsOnEntries) are 32 bits.
+      misuse_ = "a parameter block of " + std::to_string(size) + " entries (at most 32)";
     }
     Block b;
     b.x = x;
@@ -38,7 +41,11 @@ void LeastSquaresProblem::AddResidualBlock(ceres::CostFunction* cost, const cere
   r.cost.reset(cost);
   r.loss = loss;
   const std::vector<int32_t>& sizes = cost->parameter_block_sizes();
-  for (size_t i = 0; i < blocks.size(); ++i) r.blocks.push_back(BlockOf(blocks[i], sizes[i]));
+  if (sizes.size() != blocks.size() && misuse_.empty()) {
+    misuse_ = "a residual block given " + std::to_string(blocks.size()) + " parameter blocks; its cost declares " +
+              std::to_string(sizes.size());
+  }
+  for (size_t i = 0; i < blocks.size() && i < sizes.size(); ++i) r.blocks.push_back(BlockOf(blocks[i], sizes[i]));
   residuals_.push_back(std::move(r));
 }
 
@@ -62,6 +69,12 @@ void LeastSquaresProblem::SetFixedEntries(double* block, const std::vector<int>&
 }
 
 LeastSquaresProblem::Summary LeastSquaresProblem::Solve(const Options& options) {
+  if (!misuse_.empty()) {
+    Summary failed;
+    failed.termination = Summary::Termination::kFailure;
+    failed.message = "LeastSquaresProblem misused: " + misuse_;
+    return failed;
+  }
   return options.minimiser == Minimiser::kCeres ? SolveWithCeres(options) : SolveOwn(options);
 }
 

@@ -70,6 +70,9 @@ class LeastSquaresProblem {
 
   // Takes the cost; the loss (may be null) comes from AddLoss. Parameter
   // blocks are registered on first use with the sizes the cost declares.
+  // Misuse (a block of over 32 entries, a block used again with another
+  // size, more or fewer blocks than the cost declares) is kept, not
+  // aborted on: Solve then fails with it as its message, touching nothing.
   void AddResidualBlock(ceres::CostFunction* cost, const ceres::LossFunction* loss,
                         const std::vector<double*>& blocks);
   template <typename... Blocks>
@@ -111,6 +114,7 @@ class LeastSquaresProblem {
 
   std::vector<Block> blocks_;
   std::unordered_map<const double*, int> index_;
+  std::string misuse_;  // The first misuse found, or empty.
   std::vector<Residual> residuals_;
   std::vector<std::unique_ptr<ceres::LossFunction>> losses_;
   friend class OwnMinimiser;

@@ -65,7 +65,8 @@ void BM_Robust(benchmark::State& state) {
   }
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Robust)->Args({300, 1})->Args({1000, 1})->Args({1000, 2})->Unit(benchmark::kMillisecond);
+// Wall time: with two threads the main thread's CPU time would count half the work.
+BENCHMARK(BM_Robust)->Args({300, 1})->Args({1000, 1})->Args({1000, 2})->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // The same solve with Ceres's minimiser (--minimiser ceres), the reference.
 void BM_RobustCeresMinimiser(benchmark::State& state) {

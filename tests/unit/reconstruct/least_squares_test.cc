@@ -198,6 +198,23 @@ struct OnlyFirst {
   }
 };
 
+// Misuse is reported by Solve, which then leaves the variables alone.
+TEST(LeastSquares, MisuseFailsTheSolveWithItsReason) {
+  double x[2] = {1.0, 7.0};
+  LeastSquaresProblem p;
+  p.AddResidualBlock(new ceres::AutoDiffCostFunction<OnlyFirst, 1, 2>(new OnlyFirst), nullptr, x);
+  p.AddResidualBlock(new ceres::AutoDiffCostFunction<OnlyFirst, 1, 1>(new OnlyFirst), nullptr, x);
+  const auto sum = p.Solve(LeastSquaresProblem::Options());
+  EXPECT_EQ(sum.termination, LeastSquaresProblem::Summary::Termination::kFailure);
+  EXPECT_NE(sum.message.find("registered with 2 entries is used again with 1"), std::string::npos) << sum.message;
+  EXPECT_EQ(x[0], 1.0);
+
+  std::vector<double> wide(33, 0.0);
+  LeastSquaresProblem q;
+  q.AddResidualBlock(new ceres::AutoDiffCostFunction<OnlyFirst, 1, 33>(new OnlyFirst), nullptr, wide.data());
+  EXPECT_NE(q.Solve(LeastSquaresProblem::Options()).message.find("33 entries (at most 32)"), std::string::npos);
+}
+
 TEST(LeastSquares, AVariableNoResidualMovesStaysWhereItIs) {
   double x[2] = {1.0, 7.0};
   LeastSquaresProblem p;
