@@ -175,6 +175,9 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-floor-change-m", a->options.floor_change_m, "Stance height drift per window, m, 1 sigma")
       ->capture_default_str()->group(adv);
+  sub->add_option("--prior-floor-level-m", a->options.floor_level_m,
+                  "Extrinsics, no limb lengths: the stance height's distance from the known floor, m, 1 sigma")
+      ->capture_default_str()->group(adv);
   sub->add_option("--segment", a->options.segment_s, "Long sequences: solve in segments of this many seconds")
       ->capture_default_str()->group(adv);
   sub->add_option("--robust-loss-px", a->options.robust_loss_px, "Cauchy loss scale, pixels")

@@ -34,7 +34,7 @@ Status LegReconstructorOptions::Validate() const {
       {"--prior-leg-yaw-deg", leg_yaw_deg},        {"--prior-pelvis-yaw-deg", pelvis_yaw_deg},
       {"--prior-pelvis-roll-deg", pelvis_roll_deg}, {"--prior-hip-accel", hip_accel_m_s2},
       {"--prior-joint-accel", joint_accel_rad_s2}, {"--prior-floor-m", floor_sigma_m},
-      {"--prior-floor-change-m", floor_change_m}};
+      {"--prior-floor-change-m", floor_change_m},  {"--prior-floor-level-m", floor_level_m}};
   for (const auto& [flag, v] : sigmas) {
     if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(std::string(flag) + ": must be a number > 0");
   }
@@ -73,6 +73,18 @@ std::string ReconstructionReport::BriefReport() const {
        FormatFixed(seconds > 0 ? static_cast<double>(frames) / seconds : 0.0, 0) + " frames/s); " + message;
   return s;
 }
+
+namespace {
+// With camera extrinsics the floor is known, and the robust solver's scale
+// from the floor under the stance feet puts them on it; a height (Winter's
+// ratios, a person's proportions rather than theirs) fixing the lengths
+// would instead fix the depth and sink or lift the feet by the height's
+// error (7-21 cm on the OpenPose sample). The height is then a prior on the
+// scale, weighed with the floor, and compared with what the fit found.
+bool HeightOnlyChecksTheFloor(const camera::CameraModel& camera, const LegReconstructorOptions& options) {
+  return camera.has_extrinsics && options.solver == SolverKind::kRobust && !options.normalise;
+}
+}  // namespace
 
 StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraModel& camera,
                                    const LegReconstructorOptions& options) {
@@ -140,9 +152,11 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
   if (options.thigh_m) {
     in.thigh_m = *options.thigh_m;
     in.shank_m = *options.shank_m;
-  } else if (options.height_m) {
+  } else if (options.height_m && !HeightOnlyChecksTheFloor(camera, options)) {
     in.thigh_m = kThighPerHeight * *options.height_m;
     in.shank_m = kShankPerHeight * *options.height_m;
+  } else if (options.height_m) {
+    in.height_leg_m = (kThighPerHeight + kShankPerHeight) * *options.height_m;
   }
   in.pixels.resize(n);
   size_t seen = 0;
@@ -221,7 +235,7 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   const bool known = in.thigh_m > 0;
   report->world_source = in.world_from_extrinsics ? "camera extrinsics" : "level camera assumed, floor from the feet";
   report->scale_source = options.thigh_m ? "given limb lengths"
-                         : options.height_m ? "height (Winter's ratios)"
+                         : options.height_m && known ? "height (Winter's ratios)"
                          : (in.world_from_extrinsics && !options.normalise) ? "the floor under the stance foot"
                                                                              : "none (normalised, leg length 1)";
   StatusOr<JointTrajectories3d> solved = options.solver == SolverKind::kGa ? SolvePaperGa(in, options, report)
@@ -248,6 +262,19 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
     report->shank_m = report->shank_m > 0 ? report->shank_m : 0.5 * leg_ga;
   }
   const double leg = report->thigh_m + report->shank_m;
+  if (options.height_m && !known && leg > 0) {
+    const double floor_height_m = leg / (kThighPerHeight + kShankPerHeight);
+    const double ratio = floor_height_m / *options.height_m;
+    report->scale_source += " (a walker of " + FormatFixed(floor_height_m, 2) + " m; --height " +
+                            FormatFixed(*options.height_m, 2) + ")";
+    if (std::abs(ratio - 1.0) > 0.05) {
+      report->warnings.push_back(
+          "--height " + FormatFixed(*options.height_m, 2) + " m: the floor under the feet makes the walker " +
+          FormatFixed(floor_height_m, 2) + " m (" + FormatFixed(std::abs(ratio - 1.0) * 100.0, 0) + " % " +
+          (ratio < 1 ? "shorter" : "taller") + "); the floor's scale is kept, which keeps the feet on it (check the "
+          "height and the camera's extrinsics; --thigh/--shank fix the lengths instead)");
+    }
+  }
   if (!in.world_from_extrinsics || report->needs_floor) {
     // The floor under the feet: the lower ankle rests at ankle height.
     std::vector<double> lows;

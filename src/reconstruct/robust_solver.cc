@@ -27,6 +27,7 @@ constexpr int kM = model::kNumMid, kW = model::kNumWindow, kG = model::kNumGloba
 // 0.152 H, hip width 0.191 H (of which the hip joint centres are ~0.09 H
 // either side of the midline, Bell et al. 1990).
 constexpr double kAnkleHeightPerLeg = 0.039 / 0.491;
+constexpr double kHeightLegSigma = 0.04;  // A leg's spread about Winter's share of the height (fraction, 1 sigma).
 constexpr double kHalfPelvisPerLeg = 0.09 / 0.491 * 0.55;  // hip joint centres, ~0.1 of the leg
 constexpr double kToePerLeg = 0.16;
 constexpr double kHeelPerLeg = 0.08;
@@ -201,6 +202,13 @@ class RobustSolver {
   Eigen::Vector3d centre_;
   Windows win_;
   bool known_lengths_ = false, floor_scale_ = false;
+  // The ankle's height over the floor, as a fraction of the leg, 1 sigma.
+  // With the lengths known it fits the rig's own ankle (skeletons put the
+  // joint 5-9 % of the leg up). With the scale from the floor it must come
+  // from anthropometry: loose, it traded against the scale (the stance
+  // ankles floated 15 cm up a 10-17 % small walker, MPJPE 460-900 mm on the
+  // CMU walks; docs/benchmarks.md).
+  double AnkleHeightSigmaPerLeg() const { return floor_scale_ ? 0.01 : 0.03; }
   double leg_ = 1.0;  // thigh + shank in model units (initial when free)
   State state_;
   std::optional<State> alt_;  // The other initial facing (hips vs knees), when they disagree.
@@ -221,7 +229,9 @@ void RobustSolver::Initialise() {
   s.glob[model::kAnkleHeight] = kAnkleHeightPerLeg * leg_;
   if (floor_scale_) {
     // Start from an average adult (1.75 m): the floor decides the rest.
-    s.glob[model::kScale] = leg_ = in_.shared_scale > 0 ? in_.shared_scale : 0.491 * 1.75;
+    s.glob[model::kScale] = leg_ = in_.shared_scale > 0    ? in_.shared_scale
+                                   : in_.height_leg_m > 0 ? in_.height_leg_m
+                                                          : 0.491 * 1.75;
     s.glob[model::kHalfWidth] = kHalfPelvisPerLeg * leg_;
     s.glob[model::kToeLength] = kToePerLeg * leg_;
     s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
@@ -941,9 +951,23 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   const bool floor = in_.world_from_extrinsics && in_.legs[0] && in_.legs[1];
   if (floor) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleHeightPrior, 1, kG>(
-                                 new model::AnkleHeightPrior{kAnkleHeightPerLeg, 1.0 / 0.03}),
+                                 new model::AnkleHeightPrior{kAnkleHeightPerLeg, 1.0 / AnkleHeightSigmaPerLeg()}),
                              nullptr, glob);
     const ceres::LossFunction* floor_loss = problem.AddLoss(std::make_unique<ceres::HuberLoss>(2.0));
+    if (floor_scale_ && in_.height_leg_m > 0 && !(in_.shared_scale > 0)) {
+      // A height given: people's legs are Winter's share of their height
+      // to within ~4 % (1 sigma), which the floor's evidence then moves.
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ScalePrior, 1, kG>(
+                                   new model::ScalePrior{in_.height_leg_m, 1.0 / (kHeightLegSigma * in_.height_leg_m)}),
+                               nullptr, glob);
+    }
+    // With the scale from the floor the floor must stay where the camera
+    // says (with known lengths it changed the cases by -4 .. +2 mm: left out).
+    for (int k = 0; floor_scale_ && k < win_.count; ++k) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FloorLevelPrior, 1, kW>(
+                                   new model::FloorLevelPrior{1.0 / o_.floor_level_m}),
+                               floor_loss, s->win[k].data());
+    }
     for (int f = 0; f < n_; ++f) {
       const int ka = win_.Index(f), kb = win_.Next(f);
       problem.AddResidualBlock(new model::AnkleFloorCost(model::FloorCost{win_.Weight(f), 1.0 / o_.floor_sigma_m}),

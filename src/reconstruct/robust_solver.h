@@ -20,6 +20,9 @@ struct SolverInput {
   // floor) and the thigh's part of it held at these, so that the segments
   // of one subject share one set of lengths (robust_segments.cc).
   double shared_scale = 0.0, shared_thigh_ratio = 0.0;
+  // With the scale from the floor: the leg length the subject's height
+  // suggests (Winter's ratios), a prior on the scale; 0 for none.
+  double height_leg_m = 0.0;
 };
 
 StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraModel& camera,

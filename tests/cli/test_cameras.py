@@ -161,3 +161,33 @@ class NoCalibration(CliTestCase):
         # Without a size there is nothing to start from: said plainly.
         self.assertBadInput(["reconstruct", self.dir / "t.csv", "--camera", "auto", "-o", self.dir / "e2.csv"],
                             ["--image-size"])
+
+
+class HeightWithExtrinsics(CliTestCase):
+    def lowest(self, path, joint):
+        """The 5th-percentile height of a joint over the walk (its floor contacts, without the odd outlier)."""
+        with open(path) as f:
+            ys = sorted(float(r[f"{joint}_y"]) for r in csv.DictReader(f) if r[f"{joint}_y"] not in ("", "nan"))
+        return ys[len(ys) // 20]
+
+    def test_a_wrong_height_does_not_sink_the_feet_below_a_known_floor(self):
+        # The camera has extrinsics (synth places it): the floor is known. A height 12 % too tall used to fix the
+        # depth and push the feet ~10 cm through the floor; the floor's scale keeps them on it, and says so.
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_007_04.bvh", "--camera", "paper", "-o", self.dir / "t.csv",
+                         "--truth", self.dir / "truth.csv", "--noise-px", "1", "--yaw", "70", "-q")
+        self.assertEqual(rc, 0, err)
+        with open(self.dir / "truth.csv") as f:
+            rows = list(csv.DictReader(f))
+        leg = sorted(math.dist([float(r[f"LHip_{c}"]) for c in "xyz"], [float(r[f"LAnkle_{c}"]) for c in "xyz"])
+                     for r in rows)[len(rows) // 2]
+        height = 1.12 * leg / 0.491  # Winter's thigh + shank per height, 12 % too tall.
+        rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
+                           self.dir / "j.csv", "--height", f"{height:.3f}")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("the floor's scale is kept", err)
+        self.assertIn("scale from the floor", out)
+        for joint in ("LAnkle", "RAnkle", "LToe", "RToe"):
+            truth, est = self.lowest(self.dir / "truth.csv", joint), self.lowest(self.dir / "j.csv", joint)
+            # The floor's scale is good to ~3 % here (the ankle's height is anthropometry's, not this rig's).
+            self.assertLess(abs(est - truth), 0.05, f"{joint}: lowest {est:.3f} m, truth {truth:.3f} m")
+            self.assertGreater(est, truth - 0.02, f"{joint}: lowest {est:.3f} m, below the truth's {truth:.3f} m")

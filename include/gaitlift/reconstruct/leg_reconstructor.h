@@ -82,6 +82,7 @@ struct LegReconstructorOptions {
   double foot_angle_sigma_deg = 10.0;
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
   double floor_change_m = 0.002;     // How much that height may drift from one window to the next.
+  double floor_level_m = 0.03;       // How far it may be from the known floor (extrinsics, scale from the floor).
   int max_iterations = 60;
   bool ceres_minimiser = false;      // Ceres's trust-region minimiser (the reference) instead of gaitlift's own.
   bool factor_in_time_order = false; // The own minimiser eliminates frame by frame instead of by minimum degree.

@@ -349,6 +349,29 @@ struct AnkleHeightPrior {
   }
 };
 
+// The known floor (camera extrinsics: y = 0): a window's stance height
+// offset about zero. Without it the offsets, tied only to each other, let
+// the whole walk float up or down the view rays, and the floor fixed no
+// scale (free limb lengths came out 10-17 % short).
+struct FloorLevelPrior {
+  double inv_sigma_m;
+  template <typename T>
+  bool operator()(const T* win, T* r) const {
+    r[0] = win[kFloor] * inv_sigma_m;
+    return true;
+  }
+};
+
+// A prior on the leg's length (the scale, metres).
+struct ScalePrior {
+  double leg_m, inv_sigma_m;
+  template <typename T>
+  bool operator()(const T* glob, T* r) const {
+    r[0] = (glob[kScale] - leg_m) * inv_sigma_m;
+    return true;
+  }
+};
+
 // Prior on the legs' splay (each about zero).
 struct SplayPrior {
   double inv_sigma;
