@@ -315,10 +315,9 @@ TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
 // Long inputs are solved in overlapping segments: the stitched result is as
 // accurate as one solve and the summary still says where scale and world come from.
 TEST(RobustSolver, SegmentsStitchAndKeepTheSummary) {
-  GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_1_walk_normal_001.bvh");
-  const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
+  const Scene s = MakeScene("cmu_ccrig_007_04.bvh", 1.0, 90.0);
   LegReconstructorOptions o;
-  o.segment_s = 2.5;  // 6.5 s at 30 fps: four segments of 75 frames, 30 overlapping.
+  o.segment_s = 2.0;  // 3.7 s at 60 fps: segments of 120 frames, 60 overlapping.
   o.num_threads = 2;
   o.thigh_m = s.thigh;
   o.shank_m = s.shank;
@@ -328,10 +327,10 @@ TEST(RobustSolver, SegmentsStitchAndKeepTheSummary) {
     calls.emplace_back(done, total);
   });
   ASSERT_TRUE(est.ok()) << est.status().message();
-  EXPECT_NE(report.message.find("4 segments"), std::string::npos) << report.message;
+  EXPECT_NE(report.message.find("3 segments"), std::string::npos) << report.message;
   // Progress: once per segment, counting up to the total.
-  ASSERT_EQ(calls.size(), 4u);
-  for (size_t i = 0; i < calls.size(); ++i) EXPECT_EQ(calls[i], std::make_pair(i + 1, size_t{4}));
+  ASSERT_EQ(calls.size(), 3u);
+  for (size_t i = 0; i < calls.size(); ++i) EXPECT_EQ(calls[i], std::make_pair(i + 1, size_t{3}));
   EXPECT_EQ(report.frames, s.tracks.num_frames());
   EXPECT_EQ(report.scale_source, "given limb lengths");
   EXPECT_EQ(report.world_source, "camera extrinsics");
