@@ -112,7 +112,9 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str();
   sub->add_option("--thigh", a->thigh_m, "Thigh length hip-knee, metres (with --shank)");
   sub->add_option("--shank", a->shank_m, "Shank length knee-ankle, metres (with --thigh)");
-  sub->add_option("--height", a->height_m, "Subject height, metres (limb lengths from Winter's ratios)");
+  sub->add_option("--height", a->height_m,
+                  "Subject height, metres (limb lengths from Winter's ratios; with camera extrinsics weighed "
+                  "with the floor)");
   sub->add_flag("--normalise,--normalize", a->normalise, "Output normalised units (leg length 1), as the paper's Fig. 7");
   sub->add_option("--noise-px", a->options.noise_px, "Expected tracking noise, pixels")->capture_default_str();
   sub->add_option("--window", a->options.window_s, "Heading window length, seconds")->capture_default_str();
