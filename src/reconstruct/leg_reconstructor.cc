@@ -81,7 +81,7 @@ namespace {
 // would instead fix the depth and sink or lift the feet by the height's
 // error (7-21 cm on the OpenPose sample). The height is then a prior on the
 // scale, weighed with the floor, and compared with what the fit found.
-bool HeightOnlyChecksTheFloor(const camera::CameraModel& camera, const LegReconstructorOptions& options) {
+bool HeightIsAScalePrior(const camera::CameraModel& camera, const LegReconstructorOptions& options) {
   return camera.has_extrinsics && options.solver == SolverKind::kRobust && !options.normalise;
 }
 }  // namespace
@@ -152,7 +152,7 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
   if (options.thigh_m) {
     in.thigh_m = *options.thigh_m;
     in.shank_m = *options.shank_m;
-  } else if (options.height_m && !HeightOnlyChecksTheFloor(camera, options)) {
+  } else if (options.height_m && !HeightIsAScalePrior(camera, options)) {
     in.thigh_m = kThighPerHeight * *options.height_m;
     in.shank_m = kShankPerHeight * *options.height_m;
   } else if (options.height_m) {
@@ -271,8 +271,8 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
       report->warnings.push_back(
           "--height " + FormatFixed(*options.height_m, 2) + " m: the floor under the feet makes the walker " +
           FormatFixed(floor_height_m, 2) + " m (" + FormatFixed(std::abs(ratio - 1.0) * 100.0, 0) + " % " +
-          (ratio < 1 ? "shorter" : "taller") + "); the floor's scale is kept, which keeps the feet on it (check the "
-          "height and the camera's extrinsics; --thigh/--shank fix the lengths instead)");
+          (ratio < 1 ? "shorter" : "taller") + "); the scale weighs the height against the floor, which keeps the feet "
+          "on it (check the height and the camera's extrinsics; --thigh/--shank fix the lengths instead)");
     }
   }
   if (!in.world_from_extrinsics || report->needs_floor) {

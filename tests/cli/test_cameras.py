@@ -172,7 +172,7 @@ class HeightWithExtrinsics(CliTestCase):
 
     def test_a_wrong_height_does_not_sink_the_feet_below_a_known_floor(self):
         # The camera has extrinsics (synth places it): the floor is known. A height 12 % too tall used to fix the
-        # depth and push the feet ~10 cm through the floor; the floor's scale keeps them on it, and says so.
+        # depth and push the feet ~10 cm through the floor; weighed against the floor they stay on it, and it says so.
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_007_04.bvh", "--camera", "paper", "-o", self.dir / "t.csv",
                          "--truth", self.dir / "truth.csv", "--noise-px", "1", "--yaw", "70", "-q")
         self.assertEqual(rc, 0, err)
@@ -184,7 +184,7 @@ class HeightWithExtrinsics(CliTestCase):
         rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
                            self.dir / "j.csv", "--height", f"{height:.3f}")
         self.assertEqual(rc, 0, err)
-        self.assertIn("the floor's scale is kept", err)
+        self.assertIn("the scale weighs the height against the floor", err)
         self.assertIn("scale from the floor", out)
         for joint in ("LAnkle", "RAnkle", "LToe", "RToe"):
             truth, est = self.lowest(self.dir / "truth.csv", joint), self.lowest(self.dir / "j.csv", joint)
