@@ -58,8 +58,11 @@ StatusOr<std::string> FormatBvh(const anim::Skeleton& sk, const anim::AnimationC
     const std::string pad(static_cast<size_t>(2 * depth), ' ');
     const anim::SkeletonJoint& joint = sk.joints[j];
     out += pad + (j == 0 ? "ROOT " : "JOINT ") + BvhJointName(joint.name) + "\n" + pad + "{\n";
-    out += pad + "  OFFSET " + (j == 0 ? std::string("0 0 0") : vec(joint.rest_offset_m)) + "\n";
-    out += pad + "  CHANNELS " + (j == 0 ? "6 Xposition Yposition Zposition" : "3") + rot_channels + "\n";
+    // The root and a rig's IK targets move: their OFFSET is 0 and the position channels hold the whole
+    // translation, which reads the same whether a reader adds them to OFFSET or puts them in its place.
+    const bool moves = j == 0 || clip.joint_offset_m.count(j);
+    out += pad + "  OFFSET " + (moves ? std::string("0 0 0") : vec(joint.rest_offset_m)) + "\n";
+    out += pad + "  CHANNELS " + (moves ? "6 Xposition Yposition Zposition" : "3") + rot_channels + "\n";
     const std::vector<int> children = sk.Children(j);
     for (int c : children) write(c, depth + 1);
     if (children.empty()) {
@@ -107,6 +110,13 @@ StatusOr<std::string> FormatBvh(const anim::Skeleton& sk, const anim::AnimationC
       advance(f, &previous);
       for (int j : dfs) {
         *text += ' ';
+        if (j != 0 && !clip.joint_offset_m.empty()) {
+          const auto moved = clip.joint_offset_m.find(j);
+          if (moved != clip.joint_offset_m.end()) {
+            append3(text, moved->second[f] * u);
+            *text += ' ';
+          }
+        }
         append3(text, previous[j]);
       }
       *text += '\n';

@@ -1,7 +1,5 @@
-#include <tiny_gltf.h>
-
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -9,67 +7,13 @@
 
 #include "gaitlift/core/text.h"
 #include "gaitlift/exporters/gltf_exporter.h"
+#include "gltf_model.h"
 
 namespace gaitlift::exporters {
-namespace {
-
-// Reads accessor `index` as floats (no sparse, no normalisation beyond floats).
-StatusOr<std::vector<float>> ReadFloats(const tinygltf::Model& m, int index, int components, const std::string& what) {
-  if (index < 0 || index >= static_cast<int>(m.accessors.size())) return InvalidArgument(what + ": accessor out of range");
-  const tinygltf::Accessor& a = m.accessors[index];
-  if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) return InvalidArgument(what + ": expected float values");
-  if (a.bufferView < 0 || a.bufferView >= static_cast<int>(m.bufferViews.size())) {
-    return InvalidArgument(what + ": accessor has no buffer view");
-  }
-  const tinygltf::BufferView& v = m.bufferViews[a.bufferView];
-  if (v.buffer < 0 || v.buffer >= static_cast<int>(m.buffers.size())) return InvalidArgument(what + ": bad buffer");
-  const auto& data = m.buffers[v.buffer].data;
-  const size_t stride = v.byteStride ? v.byteStride : 4u * static_cast<size_t>(components);
-  const size_t start = v.byteOffset + a.byteOffset;
-  if (a.count > 0 && (start + stride * (a.count - 1) + 4u * components > data.size() ||
-                      start + stride * (a.count - 1) + 4u * components > v.byteOffset + v.byteLength)) {
-    return InvalidArgument(what + ": accessor reads past the end of its buffer");
-  }
-  std::vector<float> out(a.count * components);
-  for (size_t i = 0; i < a.count; ++i) std::memcpy(&out[i * components], &data[start + i * stride], 4u * components);
-  for (float f : out) {
-    if (!std::isfinite(f)) return InvalidArgument(what + ": value is not finite");
-  }
-  return out;
-}
-
-}  // namespace
 
 StatusOr<GltfClip> ReadGltfClip(const std::string& path) {
-  GAITLIFT_ASSIGN_OR_RETURN(std::string bytes, ReadFileToString(path, 512u << 20));
-  const bool binary = bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0;
-  tinygltf::TinyGLTF io;
   tinygltf::Model m;
-  std::string err, warn;
-  std::string base = std::filesystem::path(path).parent_path().string();
-  if (base.empty()) base = ".";
-  bool ok = false;
-  if (binary) {
-    ok = io.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
-                                 static_cast<unsigned>(bytes.size()), base);
-  } else {
-    // Refuse URIs that leave the file's folder before tinygltf opens them.
-    nlohmann::json j = nlohmann::json::parse(bytes, nullptr, false);
-    if (j.is_discarded()) return InvalidArgument(path + ": not valid JSON (expected glTF 2.0)");
-    for (const char* key : {"buffers", "images"}) {
-      if (!j.contains(key) || !j[key].is_array()) continue;
-      for (const auto& b : j[key]) {
-        if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string()) continue;
-        const std::string uri = b["uri"];
-        if (uri.rfind("data:", 0) == 0) continue;
-        if (uri.find("..") != std::string::npos || (!uri.empty() && uri[0] == '/') || uri.find(':') != std::string::npos) {
-          return InvalidArgument(path + ": " + key + " uri '" + uri + "' leaves the file's folder; refused");
-        }
-      }
-    }
-    ok = io.LoadASCIIFromString(&m, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()), base);
-  }
-  if (!ok) return InvalidArgument(path + ": not a readable glTF 2.0 file: " + Trim(err).data());
+  GAITLIFT_RETURN_IF_ERROR(LoadGltfModel(path, &m));
   if (m.skins.empty()) return InvalidArgument(path + ": no skin; expected a skinned avatar with joints");
   if (m.animations.empty()) return InvalidArgument(path + ": no animation");
   const tinygltf::Skin& skin = m.skins[0];
@@ -124,14 +68,14 @@ StatusOr<GltfClip> ReadGltfClip(const std::string& path) {
     if (!joint_of_node.count(c.target_node)) continue;
     const int j = joint_of_node[c.target_node];
     const tinygltf::AnimationSampler& s = a.samplers[c.sampler];
-    GAITLIFT_ASSIGN_OR_RETURN(std::vector<float> in, ReadFloats(m, s.input, 1, path + ": animation input"));
+    GAITLIFT_ASSIGN_OR_RETURN(std::vector<float> in, ReadAccessor(m, s.input, 1, path + ": animation input"));
     if (times.empty()) times = in;
     if (in != times) return InvalidArgument(path + ": animation channels use different key times; expected one shared time base");
     if (c.target_path == "rotation") {
-      GAITLIFT_ASSIGN_OR_RETURN(rot[j], ReadFloats(m, s.output, 4, path + ": rotation keys"));
+      GAITLIFT_ASSIGN_OR_RETURN(rot[j], ReadAccessor(m, s.output, 4, path + ": rotation keys"));
       if (rot[j].size() != 4 * in.size()) return InvalidArgument(path + ": rotation keys and times differ in count");
     } else if (c.target_path == "translation") {
-      GAITLIFT_ASSIGN_OR_RETURN(trans[j], ReadFloats(m, s.output, 3, path + ": translation keys"));
+      GAITLIFT_ASSIGN_OR_RETURN(trans[j], ReadAccessor(m, s.output, 3, path + ": translation keys"));
       if (trans[j].size() != 3 * in.size()) return InvalidArgument(path + ": translation keys and times differ in count");
     }
   }

@@ -1,5 +1,3 @@
-#include <tiny_gltf.h>
-
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -8,48 +6,12 @@
 
 #include "gaitlift/core/text.h"
 #include "gaitlift/exporters/gltf_exporter.h"
+#include "gltf_model.h"
 
 namespace gaitlift::exporters {
 namespace {
 
 constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
-
-// Builds one buffer of aligned views and the accessors that read them.
-class BufferBuilder {
- public:
-  explicit BufferBuilder(tinygltf::Model* m) : m_(m) {
-    if (m_->buffers.empty()) m_->buffers.emplace_back();
-  }
-  int Add(const void* data, size_t bytes, int target) {
-    auto& buf = m_->buffers[0].data;
-    while (buf.size() % 4) buf.push_back(0);
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = buf.size();
-    view.byteLength = bytes;
-    if (target) view.target = target;
-    const auto* p = static_cast<const unsigned char*>(data);
-    buf.insert(buf.end(), p, p + bytes);
-    m_->bufferViews.push_back(view);
-    return static_cast<int>(m_->bufferViews.size()) - 1;
-  }
-  int Accessor(int view, int component, int type, size_t count, std::vector<double> min = {},
-               std::vector<double> max = {}) {
-    tinygltf::Accessor a;
-    a.bufferView = view;
-    a.byteOffset = 0;
-    a.componentType = component;
-    a.type = type;
-    a.count = count;
-    a.minValues = std::move(min);
-    a.maxValues = std::move(max);
-    m_->accessors.push_back(a);
-    return static_cast<int>(m_->accessors.size()) - 1;
-  }
-
- private:
-  tinygltf::Model* m_;
-};
 
 struct Mesh {
   std::vector<float> positions, normals, weights;
@@ -160,13 +122,19 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
   std::vector<int> scene_nodes = {0};
   if (options.mannequin) {
     Mesh mesh;
+    // No boxes on the bones a clip moves on their own (a rig's IK targets and pole bones, and what hangs below
+    // them): they are handles, not limbs.
+    std::vector<bool> handle(J, false);
+    for (size_t j = 1; j < J; ++j)
+      handle[j] = clip.joint_offset_m.count(static_cast<int>(j)) || handle[sk.joints[j].parent];
     for (size_t j = 1; j < J; ++j) {
+      if (handle[j]) continue;
       const int p = sk.joints[j].parent;
       const double len = sk.joints[j].rest_offset_m.norm();
       AddBox(rest_world[p], rest_world[j], std::clamp(0.18 * len, 0.02, 0.08), p, &mesh);
     }
     for (size_t j = 0; j < J; ++j) {
-      if (!sk.IsLeaf(static_cast<int>(j))) continue;
+      if (!sk.IsLeaf(static_cast<int>(j)) || handle[j]) continue;
       const Eigen::Vector3d& end = sk.joints[j].end_offset_m;
       const double w = std::clamp(0.3 * end.norm(), 0.02, 0.09);
       // A tip that points down (a toe reaching the floor) sits on it: its box is raised by its half width.
@@ -224,6 +192,7 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
                                    {static_cast<double>(times.front())}, {static_cast<double>(times.back())});
   tinygltf::Animation anim;
   anim.name = options.clip_name;
+  if (!options.contact.empty()) anim.extras = ContactExtras(options.contact);
   auto add_channel = [&](int node, const char* path_name, int output) {
     tinygltf::AnimationSampler s;
     s.input = time_acc;
@@ -242,6 +211,13 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
     for (int i = 0; i < 3; ++i) trans[3 * f + i] = static_cast<float>(t[i]);
   }
   add_channel(0, "translation", bb.Accessor(bb.Add(trans.data(), trans.size() * 4, 0), kFloat, TINYGLTF_TYPE_VEC3, n));
+  for (const auto& [j, offsets] : clip.joint_offset_m) {  // A rig's IK targets.
+    for (size_t f = 0; f < n; ++f) {
+      for (int i = 0; i < 3; ++i) trans[3 * f + i] = static_cast<float>(offsets[f][i]);
+    }
+    add_channel(j, "translation",
+                bb.Accessor(bb.Add(trans.data(), trans.size() * 4, 0), kFloat, TINYGLTF_TYPE_VEC3, n));
+  }
   for (size_t j = 0; j < J; ++j) {
     std::vector<float> q(4 * n);
     for (size_t f = 0; f < n; ++f) {
@@ -263,27 +239,13 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
   m.defaultScene = 0;
 
   // Serialise, and parse back before anything is written.
-  tinygltf::TinyGLTF io;
-  std::ostringstream os;
-  if (!io.WriteGltfSceneToStream(&m, os, !binary, binary)) return Internal(path + ": tinygltf could not serialise");
-  std::string bytes = os.str();
-  tinygltf::Model back;
-  std::string err, warn;
-  const bool ok = binary ? io.LoadBinaryFromMemory(&back, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
-                                                   static_cast<unsigned>(bytes.size()))
-                         : io.LoadASCIIFromString(&back, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()), "");
-  if (!ok || back.nodes.size() != m.nodes.size() || back.animations.size() != 1 ||
-      back.animations[0].channels.size() != anim.channels.size()) {
-    return Internal(path + ": the written glTF does not read back (" + err + ")");
-  }
-  if (binary) return std::vector<PendingFile>{{path, bytes}};
-  // .gltf: move the embedded buffer into NAME.bin beside it.
-  const std::filesystem::path p(path);
-  const std::string bin_name = p.stem().string() + ".bin";
-  nlohmann::json j = nlohmann::json::parse(bytes);
-  j["buffers"][0]["uri"] = bin_name;
-  const std::string bin(reinterpret_cast<const char*>(m.buffers[0].data.data()), m.buffers[0].data.size());
-  return std::vector<PendingFile>{{path, j.dump(2) + "\n"}, {(p.parent_path() / bin_name).string(), bin}};
+  const size_t channels = anim.channels.size(), nodes = m.nodes.size();
+  return SerialiseGltf(&m, path, [&](const tinygltf::Model& back) {
+    if (back.nodes.size() != nodes || back.animations.size() != 1 || back.animations[0].channels.size() != channels) {
+      return Internal(path + ": the written glTF does not read back as written");
+    }
+    return Status::Ok();
+  });
 }
 
 }  // namespace gaitlift::exporters

@@ -52,8 +52,10 @@ def bvh_frame_time(path):
 
 
 
-def import_clip(path, bvh_scale=1.0):
-    """Imports the clip into the current scene; returns (armature, first_frame, frame_count, fps)."""
+def import_clip(path, bvh_scale=1.0, clip=None):
+    """Imports the clip into the current scene; returns (armature, first_frame, frame_count, fps).
+    clip: in a glTF with several animations (a rig's own and gaitlift's), the one to play: every armature's
+    action of that name (Blender names them NAME or NAME_OBJECT) is made active."""
     scene = bpy.context.scene
     lower = path.lower()
     if lower.endswith(".bvh"):
@@ -65,9 +67,11 @@ def import_clip(path, bvh_scale=1.0):
                                 axis_forward="-Z", axis_up="Y")
     elif lower.endswith(".glb") or lower.endswith(".gltf"):
         _patch_numpy_bool()
-        fps = _gltf_fps(path)
+        fps = _gltf_fps(path, clip)
         _set_fps(scene, fps)
         bpy.ops.import_scene.gltf(filepath=path)
+        if clip:
+            _play(clip, path)
     else:
         raise ValueError(f"{path}: expected .bvh, .glb or .gltf")
     arms = [o for o in scene.objects if o.type == "ARMATURE"]
@@ -85,8 +89,24 @@ def import_clip(path, bvh_scale=1.0):
     return arm, first, count, scene.render.fps / scene.render.fps_base
 
 
-def _gltf_fps(path):
-    """Frame rate from the spacing of the first animation's key times."""
+def _play(clip, path):
+    """Makes the actions of animation `clip` the active ones (others stay stashed, muted, in the NLA)."""
+    actions = [a for a in bpy.data.actions if a.name == clip or a.name.startswith(clip + "_")]
+    if not actions:
+        names = sorted(a.name for a in bpy.data.actions)
+        raise RuntimeError(f"{path}: no animation '{clip}' (actions: {', '.join(names)})")
+    for obj in bpy.context.scene.objects:
+        if obj.animation_data is None:
+            continue
+        mine = [a for a in actions if a.name in (clip, f"{clip}_{obj.name}")]
+        if mine or obj.type == "ARMATURE":
+            obj.animation_data.action = mine[0] if mine else None
+            for track in obj.animation_data.nla_tracks:
+                track.mute = True
+
+
+def _gltf_fps(path, clip=None):
+    """Frame rate from the spacing of the first animation's key times (or those of animation `clip`)."""
     import struct
     with builtins.open(path, "rb") as f:
         data = f.read()
@@ -100,7 +120,8 @@ def _gltf_fps(path):
         uri = doc["buffers"][0]["uri"]
         with builtins.open(os.path.join(os.path.dirname(path), uri), "rb") as f:
             blob = f.read()
-    acc = doc["accessors"][doc["animations"][0]["samplers"][0]["input"]]
+    anims = [a for a in doc["animations"] if clip is None or a.get("name") == clip] or doc["animations"]
+    acc = doc["accessors"][anims[0]["samplers"][0]["input"]]
     view = doc["bufferViews"][acc["bufferView"]]
     off = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
     n = acc["count"]
@@ -137,8 +158,9 @@ def bone_world_tails(arm, first, count, names):
     return out
 
 
-def lowest_mesh_point(first, count):
-    """Per frame, the lowest z of every deformed mesh vertex (None without meshes)."""
+def lowest_mesh_point(first, count, where=False):
+    """Per frame, the lowest z of every deformed mesh vertex (None without meshes); with `where`, per frame
+    the lowest vertex as [x, y, z]."""
     scene = bpy.context.scene
     meshes = [o for o in scene.objects if o.type == "MESH"]
     if not meshes:
@@ -147,16 +169,52 @@ def lowest_mesh_point(first, count):
     for i in range(count):
         scene.frame_set(first + i)
         deps = bpy.context.evaluated_depsgraph_get()
-        low = float("inf")
+        low = None
         for o in meshes:
             ev = o.evaluated_get(deps)
             me = ev.to_mesh()
             mw = ev.matrix_world
             for v in me.vertices:
-                low = min(low, (mw @ v.co).z)
+                p = mw @ v.co
+                if low is None or p.z < low[2]:
+                    low = [p.x, p.y, p.z]
             ev.to_mesh_clear()
-        out.append(low)
+        out.append(low if where else low[2])
     return out
+
+
+def widest_stride_frame(first, count, samples=120):
+    """The frame (of up to `samples` spread over the clip) where the meshes reach furthest along the walk:
+    mid-stride, feet apart. None without meshes."""
+    scene = bpy.context.scene
+    meshes = [o for o in scene.objects if o.type == "MESH"]
+    arms = [o for o in scene.objects if o.type == "ARMATURE"]
+    if not meshes or not arms:
+        return None
+    arm = arms[0]
+    scene.frame_set(first)
+    start = arm.matrix_world @ arm.pose.bones[0].head
+    scene.frame_set(first + count - 1)
+    travel = arm.matrix_world @ arm.pose.bones[0].head - start
+    travel.z = 0.0
+    if travel.length < 1e-6:
+        return None
+    travel.normalize()
+    best, best_frame = -1.0, None
+    step = max(1, count // samples)
+    for frame in range(first, first + count, step):
+        scene.frame_set(frame)
+        deps = bpy.context.evaluated_depsgraph_get()
+        along = []
+        for o in meshes:
+            ev = o.evaluated_get(deps)
+            me = ev.to_mesh()
+            mw = ev.matrix_world
+            along += [(mw @ v.co).dot(travel) for v in me.vertices]
+            ev.to_mesh_clear()
+        if along and max(along) - min(along) > best:
+            best, best_frame = max(along) - min(along), frame
+    return best_frame
 
 
 def _is_skinned_by(obj, arm):
@@ -217,11 +275,24 @@ def render_frame(path_png, frame, resolution=(640, 480)):
     side = Vector((-travel.y, travel.x, 0.0)).normalized() if travel.length > 0.2 else Vector((1.0, 0.0, 0.0))
     scene.frame_set(frame)
     hips = arm.matrix_world @ arm.pose.bones[0].head
+    # Framing: the figure's meshes at this frame (a rig may be any size), else a person's height.
+    deps = bpy.context.evaluated_depsgraph_get()
+    points = []
+    for o in scene.objects:
+        if o.type == "MESH":
+            ev = o.evaluated_get(deps)
+            points += [ev.matrix_world @ Vector(c) for c in ev.bound_box]
+    centre, height = Vector((hips.x, hips.y, 1.0)), 2.0
+    if points:
+        lo = Vector([min(p[i] for p in points) for i in range(3)])
+        hi = Vector([max(p[i] for p in points) for i in range(3)])
+        centre, height = 0.5 * (lo + hi), max(hi.z - lo.z, 0.2)
     cam_data = bpy.data.cameras.new("gaitlift_camera")
     cam = bpy.data.objects.new("gaitlift_camera", cam_data)
     scene.collection.objects.link(cam)
-    cam.location = (hips.x + 4.5 * side.x, hips.y + 4.5 * side.y, 1.0)
-    direction = hips - cam.location
+    distance = 2.7 * height  # The figure fills about 70 % of the frame's height (50 mm lens, 4:3).
+    cam.location = (centre.x + distance * side.x, centre.y + distance * side.y, centre.z)
+    direction = centre - cam.location
     direction.z = 0.0
     cam.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
     scene.camera = cam
@@ -229,8 +300,10 @@ def render_frame(path_png, frame, resolution=(640, 480)):
     light = bpy.data.objects.new("gaitlift_sun", light_data)
     light.rotation_euler = (math.radians(50), 0, math.radians(30))
     scene.collection.objects.link(light)
-    bpy.ops.mesh.primitive_plane_add(size=20, location=(hips.x, hips.y, 0))
+    bpy.ops.mesh.primitive_plane_add(size=20 * max(1.0, height / 2.0), location=(centre.x, centre.y, 0))
     scene.render.engine = "BLENDER_WORKBENCH"
+    if bpy.data.images:
+        scene.display.shading.color_type = "TEXTURE"  # The character's own textures, as a viewer shows them.
     scene.render.resolution_x, scene.render.resolution_y = resolution
     scene.render.filepath = path_png
     bpy.ops.render.render(write_still=True)

@@ -62,6 +62,15 @@ Status AnimationClip::Validate(const Skeleton& skeleton) const {
       }
     }
   }
+  for (const auto& [j, offsets] : joint_offset_m) {
+    if (j <= 0 || j >= static_cast<int>(skeleton.joints.size()))
+      return Internal("clip: a moved joint is the root or unknown");
+    if (offsets.size() != root_translation_m.size())
+      return Internal("clip: a moved joint's offsets differ in frame count");
+    for (const Eigen::Vector3d& o : offsets) {
+      if (!o.allFinite()) return InvalidArgument("clip: joint '" + skeleton.joints[j].name + "': offset not finite");
+    }
+  }
   return Status::Ok();
 }
 
@@ -83,6 +92,10 @@ void WorldTransforms(const Skeleton& skeleton, const AnimationClip& clip, size_t
     Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
     local.linear() = clip.local_rotation[frame][j].toRotationMatrix();
     local.translation() = skeleton.joints[j].rest_offset_m + (j == 0 ? clip.root_translation_m[frame] : Eigen::Vector3d::Zero());
+    if (!clip.joint_offset_m.empty()) {
+      const auto moved = clip.joint_offset_m.find(static_cast<int>(j));
+      if (moved != clip.joint_offset_m.end()) local.translation() = moved->second[frame];
+    }
     const int p = skeleton.joints[j].parent;
     (*out)[j] = p < 0 ? local : (*out)[p] * local;
   }

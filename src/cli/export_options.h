@@ -20,6 +20,8 @@ struct ExportArgs {
   std::string bvh_order = "ZXY";
   bool arm_swing = false;
   bool no_mesh = false;
+  std::string clip_name;       // Empty: "gaitlift" on a rig file, "walk" on the own avatar.
+  bool replace_clips = false;  // glTF rig: drop the rig's own animations.
   int threads = 1;  // For formatting (convert passes the solver's --threads).
 };
 

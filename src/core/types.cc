@@ -84,6 +84,9 @@ Status JointTrajectories3d::Validate() const {
   if (!quality.empty() && quality.size() != frames.size()) {
     return Internal("JointTrajectories3d: quality and frames differ in length");
   }
+  if (!contact.empty() && contact.size() != frames.size()) {
+    return Internal("JointTrajectories3d: contact and frames differ in length");
+  }
   GAITLIFT_RETURN_IF_ERROR(ValidateFramesAndTimes(frames, times_s, "joints"));
   for (size_t f = 0; f < positions.size(); ++f) {
     for (int j = 0; j < kNumJoints; ++j) {

@@ -179,7 +179,7 @@ std::string FormatTracksCsv(const Tracks2d& tracks) {
 }
 
 namespace {
-const std::vector<std::string> kQualityColumns = {"reproj_err_px", "plane_id", "filled"};
+const std::vector<std::string> kQualityColumns = {"reproj_err_px", "plane_id", "filled", "contact_l", "contact_r"};
 }
 
 StatusOr<JointTrajectories3d> ParseJointsCsv(std::string text, const std::string& name,
@@ -193,6 +193,12 @@ StatusOr<JointTrajectories3d> ParseJointsCsv(std::string text, const std::string
   const int c_err = t.Column("reproj_err_px"), c_plane = t.Column("plane_id"), c_filled = t.Column("filled");
   const bool has_quality = c_err >= 0 || c_plane >= 0 || c_filled >= 0;
   if (has_quality) joints.quality.resize(t.num_rows());
+  const int c_contact[2] = {t.Column("contact_l"), t.Column("contact_r")};
+  if ((c_contact[0] >= 0) != (c_contact[1] >= 0)) {
+    return InvalidArgument(name + ": has " + (c_contact[0] >= 0 ? "contact_l" : "contact_r") + " without " +
+                           (c_contact[0] >= 0 ? "contact_r" : "contact_l") + "; give both or neither");
+  }
+  if (c_contact[0] >= 0) joints.contact.resize(t.num_rows());
   std::vector<std::string_view> cells;
   double prev_time = kNaN;
   for (size_t r = 0; r < t.num_rows(); ++r) {
@@ -217,6 +223,12 @@ StatusOr<JointTrajectories3d> ParseJointsCsv(std::string text, const std::string
                                     " of 3 coordinates; give all three or leave all empty");
       }
       joints.positions[r][j] = p;
+    }
+    for (int s = 0; s < 2 && !joints.contact.empty(); ++s) {
+      const std::string_view v = Trim(cells[c_contact[s]]);
+      if (v != "0" && v != "1")
+        return t.Error(r, c_contact[s], "'" + std::string(v) + "' is not 0 or 1 (foot planted)");
+      joints.contact[r][s] = v == "1";
     }
     if (has_quality) {
       FrameQuality& q = joints.quality[r];
@@ -258,6 +270,8 @@ std::string FormatJointsCsv(const JointTrajectories3d& joints) {
   }
   const bool q = !joints.quality.empty();
   if (q) out += ",reproj_err_px,plane_id,filled";
+  const bool c = !joints.contact.empty();
+  if (c) out += ",contact_l,contact_r";
   out += '\n';
   for (size_t f = 0; f < joints.num_frames(); ++f) {
     out += std::to_string(joints.frames[f]);
@@ -285,6 +299,10 @@ std::string FormatJointsCsv(const JointTrajectories3d& joints) {
           first = false;
         }
       }
+    }
+    if (c) {
+      out += joints.contact[f][0] ? ",1" : ",0";
+      out += joints.contact[f][1] ? ",1" : ",0";
     }
     out += '\n';
   }

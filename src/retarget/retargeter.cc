@@ -56,6 +56,48 @@ double ClipFrameTime(const JointTrajectories3d& t, std::vector<std::string>* war
   return dts[dts.size() / 2];
 }
 
+std::vector<std::array<bool, 2>> DetectFootContacts(const JointTrajectories3d& t, double frame_time_s) {
+  const size_t n = t.num_frames();
+  std::vector<std::array<bool, 2>> out(n, {false, false});
+  auto body = MeasureBody(t);
+  if (!body.ok() || n < 3 || !(frame_time_s > 0)) return out;
+  const double leg = body->thigh_m + body->shank_m;
+  const int shortest = std::max(1, static_cast<int>(std::lround(0.08 / frame_time_s)));
+  for (int s = 0; s < 2; ++s) {
+    const Joint ankle = LegOf(static_cast<Side>(s)).ankle;
+    std::vector<double> heights;
+    for (size_t f = 0; f < n; ++f) {
+      if (t.at(f, ankle).allFinite()) heights.push_back(t.at(f, ankle).y());
+    }
+    if (heights.size() < 3) continue;
+    std::nth_element(heights.begin(), heights.begin() + heights.size() / 20, heights.end());
+    const double low = heights[heights.size() / 20];
+    std::vector<bool> down(n, false);
+    for (size_t f = 0; f < n; ++f) {
+      const size_t a = f > 0 ? f - 1 : f, b = f + 1 < n ? f + 1 : f;
+      const Eigen::Vector3d pa = t.at(a, ankle), pb = t.at(b, ankle), p = t.at(f, ankle);
+      if (!p.allFinite() || !pa.allFinite() || !pb.allFinite()) continue;
+      const double speed = std::hypot(pb.x() - pa.x(), pb.z() - pa.z()) / (static_cast<double>(b - a) * frame_time_s);
+      down[f] = p.y() < low + 0.06 * leg && speed < 0.6 * leg;
+    }
+    // Close short gaps, then drop short runs.
+    for (bool value : {true, false}) {
+      size_t f = 0;
+      while (f < n) {
+        size_t e = f;
+        while (e < n && down[e] == down[f]) ++e;
+        const bool inner = f > 0 && e < n;
+        if (down[f] != value && inner && static_cast<int>(e - f) < shortest) {
+          for (size_t k = f; k < e; ++k) down[k] = value;
+        }
+        f = e;
+      }
+    }
+    for (size_t f = 0; f < n; ++f) out[f][s] = down[f];
+  }
+  return out;
+}
+
 StatusOr<BodyDimensions> MeasureBody(const JointTrajectories3d& t) {
   for (Joint j : {Joint::kLHip, Joint::kLKnee, Joint::kLAnkle, Joint::kRHip, Joint::kRKnee, Joint::kRAnkle}) {
     if (!Present(t, j)) {
@@ -194,6 +236,7 @@ StatusOr<anim::AnimationClip> RetargetToAvatar(const JointTrajectories3d& t, con
     }
   }
   report->frames = n;
+  report->contact = DetectFootContacts(t, clip.frame_time_s);
   GAITLIFT_RETURN_IF_ERROR(clip.Validate(a.skeleton));
   return clip;
 }

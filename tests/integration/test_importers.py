@@ -6,6 +6,9 @@ import json
 import math
 import os
 import pathlib
+import re
+import shlex
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -43,6 +46,15 @@ def blender_dump(clip, out, scale=1.0):
     if p.returncode != 0:
         raise AssertionError(f"Blender failed on {clip}:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
     return json.load(open(out))
+
+
+def gltf_json(path):
+    """The JSON of a .glb or .gltf."""
+    data = open(path, "rb").read()
+    if data[:4] == b"glTF":
+        length = int.from_bytes(data[12:16], "little")
+        return json.loads(data[20:20 + length])
+    return json.loads(data)
 
 
 class Importers(unittest.TestCase):
@@ -129,35 +141,141 @@ class Importers(unittest.TestCase):
             worst = max(worst, abs(ang))
         self.assertLess(worst, 10.0, f"forward axis up to {worst:.1f} deg from the walking direction")
 
-    def test_rigs_keep_the_knee_flexion_within_2_degrees(self):
-        # Retargeted onto RobotExpressive.glb (three.js's robot) and onto a CMU skeleton (a cgspeed BVH), the
-        # knee angle that Blender reports from the written BVH follows the source's.
-        def angle(h, k, a):
-            u = [k[i] - h[i] for i in range(3)]
-            v = [a[i] - k[i] for i in range(3)]
-            c = sum(x * y for x, y in zip(u, v)) / math.hypot(*u) / math.hypot(*v)
-            return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+    def test_rigs_land_the_ankle_where_the_subject_steps(self):
+        # Retargeted onto RobotExpressive.glb (three.js's robot: IK feet, thigh shorter than shank) and onto a CMU
+        # skeleton (a cgspeed BVH), read back by Blender from the written BVH: two-bone IK on the rig's own chain
+        # puts the swinging ankle at the subject's step from the hip (as a fraction of the leg; planted feet are
+        # held still and the pelvis sinks to reach them, so stance is left out), and every bent knee bends to the
+        # side the subject's does.
+        def sub(u, v):
+            return [u[i] - v[i] for i in range(3)]
+
+        def cross(u, v):
+            return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+
+        def dot(u, v):
+            return sum(x * y for x, y in zip(u, v))
+
+        def flexion(h, k, a):
+            u, v = sub(k, h), sub(a, k)
+            return math.degrees(math.acos(max(-1.0, min(1.0, dot(u, v) / math.hypot(*u) / math.hypot(*v)))))
 
         src = self.joints
-        rigs = {"robot": (SHARED_GLTF / "RobotExpressive.glb", ("UpperLegL", "LowerLegL", None), ("UpperLegR", "LowerLegR", None)),
+        rigs = {"robot": (SHARED / "gltf" / "RobotExpressive.glb", ("UpperLegL", "LowerLegL", None),
+                          ("UpperLegR", "LowerLegR", None)),
                 "cmu": (MOCAP / "cmu_cgspeedmax_131_01.bvh", ("LeftHip", "LeftKnee", "LeftAnkle"),
                         ("RightHip", "RightKnee", "RightAnkle"))}
         for name, (rig, left, right) in rigs.items():
-            out_bvh, out_glb = self.dir / f"{name}.bvh", self.dir / f"{name}.glb"
-            rc, _, err = run("retarget", self.dir / "joints.csv", "-o", out_bvh, "-o", out_glb, "--skeleton", rig, "-q")
+            out_bvh = self.dir / f"{name}.bvh"
+            rc, _, err = run("retarget", self.dir / "joints.csv", "-o", out_bvh, "--skeleton", rig, "-q",
+                             "--joints-out", self.dir / f"{name}_joints.csv")
             self.assertEqual(rc, 0, err)
-            p = subprocess.run([NODE, str(NODE_DIR / "validate_gltf.mjs"), str(out_glb)], capture_output=True, text=True)
-            self.assertEqual(p.returncode, 0, p.stdout)
+            contact = [(r["contact_l"] == "1", r["contact_r"] == "1") for r in csv.DictReader(open(self.dir / f"{name}_joints.csv"))]
+            swing = [[not any(c[s] for c in contact[max(0, i - 6):i + 7]) for i in range(len(contact))] for s in (0, 1)]
             dump = blender_dump(out_bvh, self.dir / f"{name}.json")
             b, tails = dump["bones"], dump["leaf_tails"]
-            worst = 0.0
-            for i, row in enumerate(src):
-                for side, (hip, knee, ankle) in (("L", left), ("R", right)):
-                    P = lambda j: [float(row[f"{side}{j}_{c}"]) for c in "xyz"]
-                    ref = angle(P("Hip"), P("Knee"), P("Ankle"))
-                    a = b[ankle][i] if ankle else tails[knee][i]
-                    worst = max(worst, abs(angle(b[hip][i], b[knee][i], a) - ref))
-            self.assertLess(worst, 2.0, f"{name}: knee flexion differs by up to {worst:.3f} deg")
+            P = lambda row, side, j: [float(row[f"{side}{j}_{c}"]) for c in "xyz"]
+            reach_error, wrong_bend, bent = [], 0, 0
+            for s, (side, (hip, knee, ankle)) in enumerate((("L", left), ("R", right))):
+                H = lambda i: b[hip][i]
+                K = lambda i: b[knee][i]
+                A = lambda i: b[ankle][i] if ankle else tails[knee][i]
+                rig_leg = math.dist(H(0), K(0)) + math.dist(K(0), A(0))
+                for i, row in enumerate(src):
+                    h, k, a = P(row, side, "Hip"), P(row, side, "Knee"), P(row, side, "Ankle")
+                    leg = math.dist(h, k) + math.dist(k, a)
+                    if swing[s][i]:
+                        reach_error.append(abs(math.dist(H(i), A(i)) / rig_leg - math.dist(h, a) / leg))
+                    if flexion(h, k, a) < 15:
+                        continue
+                    bent += 1
+                    hip_line = sub(P(row, "L", "Hip"), P(row, "R", "Hip"))
+                    rig_line = sub(b[left[0]][i], b[right[0]][i])
+                    if dot(cross(sub(k, h), sub(a, k)), hip_line) * dot(cross(sub(K(i), H(i)), sub(A(i), K(i))), rig_line) <= 0:
+                        wrong_bend += 1
+            self.assertGreater(len(reach_error), 40, f"{name}: too few swinging frames to judge")
+            reach_error.sort()
+            self.assertLess(reach_error[len(reach_error) // 2], 0.01, f"{name}: the ankle's reach differs (median)")
+            self.assertLess(reach_error[int(0.9 * len(reach_error))], 0.05, f"{name}: the ankle's reach differs (p90)")
+            self.assertGreater(bent, 50, f"{name}: too few bent knees to judge")
+            self.assertEqual(wrong_bend, 0, f"{name}: {wrong_bend} of {bent} bent knees bend the other way")
+
+    def check_rig_on_the_floor(self, report, name):
+        """Blender's report of a rig playing 'gaitlift': the mesh's lowest vertex on the floor, and walking."""
+        low = report["lowest"]
+        z = sorted(p[2] for p in low)
+        self.assertLess(abs(z[len(z) // 2]), 0.03, f"{name}: the lowest vertex is {z[len(z) // 2]:.3f} off the floor (median)")
+        self.assertGreater(z[0], -0.03, f"{name}: the mesh goes {-z[0]:.3f} below the floor")
+        travel = max(math.hypot(p[0] - low[0][0], p[1] - low[0][1]) for p in low)
+        self.assertGreater(travel, 1.0, f"{name}: the lowest point travels only {travel:.2f}")
+
+    def test_gltf_rigs_keep_everything_and_walk_on_the_floor(self):
+        for rig in (SHARED / "gltf" / "CesiumMan.glb", SHARED / "gltf" / "RobotExpressive.glb"):
+            out = self.dir / f"kept_{rig.stem}.glb"
+            rc, _, err = run("retarget", self.dir / "joints.csv", "-o", out, "--skeleton", rig, "-q")
+            self.assertEqual(rc, 0, err)
+            before, after = gltf_json(rig), gltf_json(out)
+            for key in ("meshes", "materials", "textures", "images", "skins", "samplers", "nodes"):
+                self.assertEqual(len(after.get(key, [])), len(before.get(key, [])), f"{rig.name}: {key}")
+            self.assertEqual([n.get("name") for n in after["nodes"]], [n.get("name") for n in before["nodes"]])
+            self.assertEqual([a.get("name") for a in after["animations"]],
+                             [a.get("name") for a in before["animations"]] + ["gaitlift"])
+            extras = after["animations"][-1]["extras"]
+            self.assertEqual(len(extras["contact_l"]), len(self.joints))
+            self.assertGreater(sum(extras["contact_l"]), len(self.joints) // 4, "the left foot is never planted")
+            p = subprocess.run([NODE, str(NODE_DIR / "validate_gltf.mjs"), "--like", str(rig), str(out)],
+                               capture_output=True, text=True, timeout=300)
+            self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+            report = self.dir / f"kept_{rig.stem}.json"
+            p = subprocess.run([str(SOURCE / "scripts" / "blender-import"), str(out), "-o", str(self.dir / "kept.blend"),
+                                "--clip", "gaitlift", "--report", str(report)], capture_output=True, text=True,
+                               timeout=600, env=blender_env())
+            self.assertEqual(p.returncode, 0, p.stdout[-2000:] + p.stderr[-2000:])
+            r = json.load(open(report))
+            self.assertEqual(r["images"], len(before.get("images", [])), f"{rig.name}: Blender's images")
+            self.assertGreaterEqual(r["meshes"], 1)
+            self.assertIn("gaitlift", " ".join(r["actions"]))
+            self.check_rig_on_the_floor(r, rig.name)
+
+    def test_readme_rig_example(self):
+        # The README's rig example, run as written (from a folder holding joints.csv, with the project's tests/
+        # and scripts/ beside it): a textured character rendered mid-stride, its feet on the floor.
+        readme = (SOURCE / "README.md").read_text()
+        block = next(b for b in readme.split("```sh")[1:] if "tests/data/gltf/CesiumMan.glb" in b).split("```")[0]
+        lines = [line for line in block.splitlines() if line.strip() and not line.startswith("#")]
+        self.assertEqual(len(lines), 2, block)
+        work = self.dir / "readme"
+        work.mkdir(exist_ok=True)
+        shutil.copy(self.dir / "joints.csv", work / "joints.csv")
+        for name in ("tests", "scripts"):
+            if not (work / name).exists():
+                (work / name).symlink_to(SOURCE / name)
+        for line in lines:
+            argv = shlex.split(line)
+            if argv[0] == "gaitlift":
+                argv[0] = os.environ.get("GAITLIFT_BIN", "gaitlift")
+            p = subprocess.run(argv, cwd=work, capture_output=True, text=True, timeout=600, env=blender_env())
+            self.assertEqual(p.returncode, 0, line + "\n" + p.stdout[-2000:] + p.stderr[-2000:])
+            if "blender-import" in line:
+                rendered = re.search(r"\(frame (\d+)\)", p.stdout)
+        self.assertIsNotNone(rendered, "blender-import does not say which frame it rendered")
+        frame = int(rendered.group(1))
+        report = json.load(open(work / "cesium.json"))
+        self.check_rig_on_the_floor(report, "README example")
+        # Mid-stride: the rendered frame's ankles are at least 70 % as far apart as they ever are.
+        rows = list(csv.DictReader(open(work / "cesium_joints.csv")))
+        gap = [math.dist([float(r[f"LAnkle_{c}"]) for c in "xz"], [float(r[f"RAnkle_{c}"]) for c in "xz"]) for r in rows]
+        self.assertGreater(gap[frame - report["first"]], 0.7 * max(gap), "the render is not mid-stride")
+        # The character shows, textured: the render has the texture's blue and green, not only greys.
+        width, height, ch, px = read_png(work / "cesium.png")
+        coloured = sum(1 for row in px for x in range(width)
+                       if max(row[x * ch:x * ch + 3]) - min(row[x * ch:x * ch + 3]) > 60)
+        self.assertGreater(coloured, 300, "the render shows no textured character")
+        # And it is the whole figure in the frame, not a close-up of a part.
+        # (Figure: brighter than the floor's grey, or coloured.)
+        figure = [y for y, row in enumerate(px) for x in range(width)
+                  if max(row[x * ch:x * ch + 3]) > 150 or max(row[x * ch:x * ch + 3]) - min(row[x * ch:x * ch + 3]) > 60]
+        self.assertGreater(max(figure) - min(figure), height // 3, "the character is not a figure's height in the frame")
 
     def test_gltf_validator_reports_no_errors_or_warnings(self):
         files = [self.dir / f for f in ("walk.glb", "walk.gltf", "walk_mixamorig.glb", "walk_rig.glb")]

@@ -23,7 +23,7 @@ gaitlift_add_test(NAME reconstruct_test LABEL unit/reconstruct
   LINK_LIBS gaitlift::reconstruct gaitlift::synth gaitlift_test_support Ceres::ceres)
 target_include_directories(reconstruct_test PRIVATE ${PROJECT_SOURCE_DIR}/src/reconstruct)
 gaitlift_add_test(NAME exporters_test LABEL unit/exporters
-  SRCS exporters/exporters_test.cc
+  SRCS exporters/exporters_test.cc exporters/gltf_rig_test.cc
   LINK_LIBS gaitlift::export_bvh gaitlift::export_gltf gaitlift::retarget gaitlift::synth gaitlift_test_support)
 gaitlift_add_test(NAME swap_repair_test LABEL unit/io
   SRCS io/swap_repair_test.cc

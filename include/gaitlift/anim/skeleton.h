@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -39,11 +40,16 @@ struct Skeleton {
 };
 
 // Rules (Validate): frame_time_s > 0; at least one frame; every frame has one
-// unit quaternion per joint; all values finite.
+// unit quaternion per joint; moved joints are not the root and have one
+// offset per frame; all values finite.
 struct AnimationClip {
   double frame_time_s = 1.0 / 30.0;
   std::vector<Eigen::Vector3d> root_translation_m;             // [frame], world.
   std::vector<std::vector<Eigen::Quaterniond>> local_rotation;  // [frame][joint].
+  // Joints other than the root that the clip also moves (IK targets and pole
+  // bones of an artist's rig): joint -> [frame] offset from the parent,
+  // parent axes, in place of its rest offset.
+  std::map<int, std::vector<Eigen::Vector3d>> joint_offset_m;
   size_t num_frames() const { return root_translation_m.size(); }
   Status Validate(const Skeleton& skeleton) const;
 };

@@ -53,13 +53,16 @@ struct FrameQuality {
 // y = 0), metres unless `normalised` (then leg length = 1).
 // Rules (Validate): frames strictly increasing; times finite and strictly
 // increasing where given; every present position finite; arrays as long as
-// `frames`; quality empty or as long as `frames`.
+// `frames`; quality and contact empty or as long as `frames`.
 struct JointTrajectories3d {
   std::vector<long long> frames;
   std::vector<double> times_s;                                 // NaN when unknown.
   std::vector<std::array<Eigen::Vector3d, kNumJoints>> positions;  // [frame][joint]; NaN = missing.
   std::array<bool, kNumJoints> has_joint{};
   std::vector<FrameQuality> quality;                           // Optional.
+  // Optional: per frame, whether the left and the right foot is planted
+  // (retargeting's contacts; contact_l, contact_r in the joints CSV).
+  std::vector<std::array<bool, 2>> contact;
   bool normalised = false;                                     // Units: leg length 1 instead of metres.
 
   size_t num_frames() const { return frames.size(); }

@@ -9,6 +9,7 @@
 // are parsed back with tinygltf before they are handed out.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@ namespace gaitlift::exporters {
 struct GltfExportOptions {
   bool mannequin = true;       // Add the skinned mesh.
   std::string clip_name = "walk";
+  std::vector<std::array<bool, 2>> contact;  // Per frame, feet planted: the clip's extras when given.
 };
 
 // The files to write for `path` (.glb: one; .gltf: the JSON and its .bin).

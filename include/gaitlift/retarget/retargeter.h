@@ -12,6 +12,7 @@
 // counter to the legs.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -53,8 +54,17 @@ struct RetargetOptions {
 struct RetargetReport {
   size_t frames = 0;
   double max_joint_error_m = 0.0;  // Largest distance of a skeleton joint from its input point.
+  std::vector<std::array<bool, 2>> contact;  // Per frame: left, right foot planted (DetectFootContacts).
+  size_t locked_runs = 0;                    // Stance phases whose foot a rig holds still.
   std::vector<std::string> warnings;
 };
+
+// Feet planted, per frame (left, right): the ankle within 6 % of the leg
+// length of its low (the 5th percentile of its height) and moving across
+// the floor slower than 0.6 leg lengths per second; runs and gaps shorter
+// than 0.08 s are dropped and closed. A foot on a treadmill's belt moves,
+// so it is never planted. Missing ankles are not planted.
+std::vector<std::array<bool, 2>> DetectFootContacts(const JointTrajectories3d& joints, double frame_time_s);
 
 // Frame time of a clip made from `joints`: the median time step per frame,
 // or 1/30 s (with a warning) when the joints have no times.
@@ -75,22 +85,30 @@ namespace gaitlift::retarget {
 // The joints of a loaded rig that retargeting drives, found by name: the
 // thigh, shank and foot (or, where the rig's foot is no child of the shank
 // as in IK rigs, the shank's tip) and toe of each side; the pelvis is the
-// thighs' common parent. Names of Mixamo (with or without "mixamorig:"),
-// CMU BVH and ASF, Reallusion CC, Bandai-Namco, RobotExpressive and
-// CesiumMan are known; `joint_map` ("LHip=thigh_l,LKnee=calf_l,LAnkle=foot_l,...")
+// thighs' common parent. An IK rig's foot target (a foot bone that is not
+// below the shank, or an *IK* foot) and its knee's pole target are found
+// too. Names of Mixamo (with or without "mixamorig:"), CMU BVH and ASF,
+// Reallusion CC, Bandai-Namco, Rigify, RobotExpressive and CesiumMan are
+// known; `joint_map` ("LHip=thigh_l,LKnee=calf_l,LAnkle=foot_l,...")
 // overrides them.
 struct RigMap {
   int pelvis = -1;
   int up_leg[2] = {-1, -1}, leg[2] = {-1, -1};
-  int foot[2] = {-1, -1};  // -1: the shank's tip is the ankle.
-  int toe[2] = {-1, -1};   // Optional.
+  int foot[2] = {-1, -1};     // -1: the shank's tip is the ankle.
+  int toe[2] = {-1, -1};      // Optional.
+  int ik_foot[2] = {-1, -1};  // Optional: a foot target moved to the ankle.
+  int pole[2] = {-1, -1};     // Optional: a knee's pole target, kept in front of the knee.
 };
 StatusOr<RigMap> MapRig(const anim::Skeleton& rig, const std::string& joint_map);
 
-// Drives the rig's legs so that its thigh, shank and foot point where the
-// subject's do (so joint angles are kept), its pelvis turns with the
-// subject's, and its root moves with the mid-hip scaled by leg length; every
-// other joint keeps its rest pose relative to its parent.
+// Drives the rig's legs by two-bone IK on its own chains: its root moves
+// with the subject's mid-hip scaled by leg length (rig's over subject's),
+// its pelvis turns with the subject's, each ankle lands where the subject's
+// is (the step from the hip, scaled), the knee bending in the plane and to
+// the side the subject's does, and the foot aims at the toe when both are
+// tracked (else it stays flat and turns with the pelvis). IK foot targets
+// follow the ankle and pole targets the knee (as per-frame offsets of the
+// clip); every other joint keeps its rest pose relative to its parent.
 StatusOr<anim::AnimationClip> RetargetToRig(const JointTrajectories3d& joints, const anim::Skeleton& rig,
                                             const RigMap& map, RetargetReport* report);
 

@@ -119,5 +119,29 @@ TEST(JointsCsv, RejectsPartialPositions) {
   EXPECT_THAT(j.status().message(), HasSubstr("2 of 3 coordinates"));
 }
 
+TEST(JointsCsv, RoundTripsFootContacts) {
+  JointTrajectories3d j;
+  j.Resize(3);
+  j.has_joint[JointIndex(Joint::kLHip)] = true;
+  for (size_t f = 0; f < 3; ++f) {
+    j.frames[f] = static_cast<long long>(f);
+    j.at(f, Joint::kLHip) = Eigen::Vector3d(0.1 * f, 0.9, 0);
+  }
+  j.contact = {{true, false}, {true, true}, {false, true}};
+  const std::string text = FormatJointsCsv(j);
+  EXPECT_THAT(text, HasSubstr(",contact_l,contact_r\n"));
+  std::vector<std::string> warnings;
+  auto back = ParseJointsCsv(text, "j.csv", &warnings);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_TRUE(warnings.empty());
+  EXPECT_EQ(back->contact, j.contact);
+  auto bad = ParseJointsCsv("frame,LHip_x,LHip_y,LHip_z,contact_l,contact_r\n0,1,2,3,1,yes\n", "j.csv", nullptr);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(), HasSubstr("'yes' is not 0 or 1"));
+  auto half = ParseJointsCsv("frame,LHip_x,LHip_y,LHip_z,contact_l\n0,1,2,3,1\n", "j.csv", nullptr);
+  ASSERT_FALSE(half.ok());
+  EXPECT_THAT(half.status().message(), HasSubstr("contact_l without contact_r"));
+}
+
 }  // namespace
 }  // namespace gaitlift::io
