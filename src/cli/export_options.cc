@@ -212,11 +212,20 @@ StatusOr<std::vector<PendingFile>> BuildExports(const JointTrajectories3d& joint
       rig_joints.contact = rr.contact;
       files.push_back({a.joints_out, io::FormatJointsCsv(rig_joints)});
     }
+    bool gltf_out = false;
+    for (const std::string& o : a.outputs) gltf_out = gltf_out || IsGltf(o);
+    if (gltf_out) {
+      rr.warnings.push_back(a.skeleton + ": only the skeleton is carried over from a " +
+                            std::filesystem::path(a.skeleton).extension().string() +
+                            " rig (its meshes, materials and clips are not); the glTF has gaitlift's mannequin on it. "
+                            "Export the rig as .glb to keep it whole");
+    }
     if (!quiet) {
       out << "retarget: " << Count(static_cast<long long>(clip.num_frames()), "frame") << " onto the "
           << rig.joints.size() << "-joint rig " << a.skeleton << " (thighs " << rig.joints[map->up_leg[0]].name << "/"
           << rig.joints[map->up_leg[1]].name << ", shanks " << rig.joints[map->leg[0]].name << "/"
           << rig.joints[map->leg[1]].name << ", pelvis " << rig.joints[map->pelvis].name << ")\n";
+      for (const std::string& w : rr.warnings) out << "  warning: " << w << "\n";
     }
     return files;
   }
