@@ -67,10 +67,18 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   std::vector<StatusOr<JointTrajectories3d>> results(segs.size(), Status(Internal("segment not solved")));
   std::vector<ReconstructionReport> reports(segs.size());
   // One subject, one set of limb lengths: with the lengths free, a first
-  // pass finds each segment's, and the segments are solved again holding
-  // their observation-weighted median.
+  // pass finds the lengths of some segments (all of them, or eight spread
+  // evenly over a long input: a median needs no more, and the first pass
+  // would otherwise double the time), and every segment is solved again
+  // holding their observation-weighted median.
   const bool free_lengths = !(in.thigh_m > 0 && in.shank_m > 0);
   const int passes = free_lengths ? 2 : 1;
+  constexpr size_t kProbes = 8;
+  std::vector<size_t> probe;
+  for (size_t k = 0; k < std::min(kProbes, segs.size()); ++k) {
+    probe.push_back(segs.size() <= kProbes ? k : (k * (segs.size() - 1) + (kProbes - 1) / 2) / (kProbes - 1));
+  }
+  const size_t total_work = free_lengths ? probe.size() + segs.size() : segs.size();
   const int threads = std::max(1, std::min<int>(options.num_threads, static_cast<int>(segs.size())));
   size_t done = 0;
   std::mutex progress_mutex;
@@ -78,39 +86,44 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   for (int pass = 0; pass < passes; ++pass) {
     if (pass == 1) {
       std::vector<std::pair<double, double>> legs, ratios;  // (value, weight)
-      for (size_t k = 0; k < segs.size(); ++k) {
+      for (size_t k : probe) {
         const double leg = reports[k].thigh_m + reports[k].shank_m, w = static_cast<double>(reports[k].observations);
         if (!(leg > 0) || !(w > 0)) continue;
         legs.push_back({leg, w});
         ratios.push_back({reports[k].thigh_m / leg, w});
       }
-      if (legs.empty()) break;
-      auto weighted_median = [](std::vector<std::pair<double, double>> v) {
-        std::sort(v.begin(), v.end());
-        double total = 0, sum = 0;
-        for (const auto& [x, w] : v) total += w;
-        for (const auto& [x, w] : v) {
-          sum += w;
-          if (sum >= 0.5 * total) return x;
-        }
-        return v.back().first;
-      };
-      const double leg = weighted_median(legs), ratio = weighted_median(ratios);
-      if (in.world_from_extrinsics && !options.normalise) base.shared_scale = leg;
-      base.shared_thigh_ratio = ratio;
-      const auto range = [](const std::vector<std::pair<double, double>>& v) {
-        const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-        return FormatFixed(lo->first, 4) + " to " + FormatFixed(hi->first, 4);
-      };
-      shared_lengths = "one subject, one set of limb lengths: the " + std::to_string(segs.size()) +
-                       " segments share their median (" +
-                       (base.shared_scale > 0 ? "leg " + FormatFixed(leg, 4) + " m; each alone found " + range(legs) + " m, "
-                                              : std::string()) +
-                       "thigh " + FormatFixed(ratio, 4) + " of the leg; each alone " + range(ratios) + ")";
+      if (!legs.empty()) {  // Else (no segment found lengths) each is solved alone again.
+        auto weighted_median = [](std::vector<std::pair<double, double>> v) {
+          std::sort(v.begin(), v.end());
+          double total = 0, sum = 0;
+          for (const auto& [x, w] : v) total += w;
+          for (const auto& [x, w] : v) {
+            sum += w;
+            if (sum >= 0.5 * total) return x;
+          }
+          return v.back().first;
+        };
+        const double leg = weighted_median(legs), ratio = weighted_median(ratios);
+        if (in.world_from_extrinsics && !options.normalise) base.shared_scale = leg;
+        base.shared_thigh_ratio = ratio;
+        const auto range = [](const std::vector<std::pair<double, double>>& v) {
+          const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+          return FormatFixed(lo->first, 4) + " to " + FormatFixed(hi->first, 4);
+        };
+        shared_lengths = "one subject, one set of limb lengths: the " + std::to_string(segs.size()) +
+                         " segments share the median of " +
+                         (probe.size() == segs.size() ? std::string("theirs") : std::to_string(probe.size()) + " spread over the input") +
+                         " (" +
+                         (base.shared_scale > 0 ? "leg " + FormatFixed(leg, 4) + " m; each alone found " + range(legs) + " m, "
+                                                : std::string()) +
+                         "thigh " + FormatFixed(ratio, 4) + " of the leg; each alone " + range(ratios) + ")";
+      }
     }
     std::atomic<size_t> next{0};
+    const size_t jobs = pass == 0 && free_lengths ? probe.size() : segs.size();
     auto work = [&] {
-      for (size_t k = next++; k < segs.size(); k = next++) {
+      for (size_t i = next++; i < jobs; i = next++) {
+        const size_t k = pass == 0 && free_lengths ? probe[i] : i;
         const Segment& g = segs[k];
         const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
         SolverInput sub_in = base;
@@ -119,12 +132,12 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
         results[k] = SolveRobustSegment(sub_in, options, &reports[k]);
         if (progress) {
           std::lock_guard<std::mutex> lock(progress_mutex);
-          progress(++done, segs.size() * static_cast<size_t>(passes));
+          progress(++done, total_work);
         }
       }
     };
     std::vector<std::thread> pool;
-    for (int i = 1; i < threads; ++i) {
+    for (int i = 1; i < std::min<int>(threads, static_cast<int>(jobs)); ++i) {
       pool.emplace_back([&] {
         // A worker's own malloc arena in huge pages too (a glibc arena heap
         // is at most 64 MiB; one segment's solve uses ~25 MiB).
@@ -134,7 +147,8 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
     }
     work();
     for (std::thread& th : pool) th.join();
-    for (size_t k = 0; k < segs.size(); ++k) {
+    for (size_t i = 0; i < jobs; ++i) {
+      const size_t k = pass == 0 && free_lengths ? probe[i] : i;
       if (!results[k].ok()) return results[k].status();
     }
   }

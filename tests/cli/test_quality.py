@@ -162,8 +162,22 @@ class SharedLengths(CliTestCase):
         rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
                            self.dir / "j.csv", "--segment", "20")
         self.assertEqual(rc, 0, err)
-        self.assertIn("segments share their median", err)
-        with open(self.dir / "j.csv") as f:
+        self.assertIn("segments share the median of theirs", err)
+        self.check_one_length(self.dir / "j.csv")
+
+    def test_a_long_walk_takes_its_lengths_from_eight_segments_spread_over_it(self):
+        # 70 s in 5 s segments: 15 of them; the first pass solves 8, spread from the first to the last.
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--noise-px", "1",
+                         "--repeat-to", "4200", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
+        self.assertEqual(rc, 0, err)
+        rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
+                           self.dir / "j.csv", "--segment", "5")
+        self.assertEqual(rc, 0, err)
+        self.assertRegex(err, r"the (1[4-9]) segments share the median of 8 spread over the input")
+        self.check_one_length(self.dir / "j.csv")
+
+    def check_one_length(self, joints):
+        with open(joints) as f:
             rows = list(csv.DictReader(f))
         def length(r, a, b):
             return sum((float(r[f"{a}_{c}"]) - float(r[f"{b}_{c}"])) ** 2 for c in "xyz") ** 0.5
