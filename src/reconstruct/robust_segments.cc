@@ -110,13 +110,15 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
           const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
           return FormatFixed(lo->first, 4) + " to " + FormatFixed(hi->first, 4);
         };
-        shared_lengths = "one subject, one set of limb lengths: the " + std::to_string(segs.size()) +
-                         " segments share the median of " +
-                         (probe.size() == segs.size() ? std::string("theirs") : std::to_string(probe.size()) + " spread over the input") +
-                         " (" +
-                         (base.shared_scale > 0 ? "leg " + FormatFixed(leg, 4) + " m; each alone found " + range(legs) + " m, "
-                                                : std::string()) +
-                         "thigh " + FormatFixed(ratio, 4) + " of the leg; each alone " + range(ratios) + ")";
+        shared_lengths =
+            "one subject, one set of limb lengths: the " + std::to_string(segs.size()) +
+            " segments share the median of " +
+            (probe.size() == segs.size() ? std::string("theirs")
+                                         : std::to_string(probe.size()) + " spread over the input") +
+            " (" +
+            (base.shared_scale > 0 ? "leg " + FormatFixed(leg, 4) + " m; each alone found " + range(legs) + " m, "
+                                   : std::string()) +
+            "thigh " + FormatFixed(ratio, 4) + " of the leg; each alone " + range(ratios) + ")";
       }
     }
     std::atomic<size_t> next{0};
