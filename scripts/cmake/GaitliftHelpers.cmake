@@ -18,6 +18,10 @@ endif()
 if(GAITLIFT_SANITIZE)
   string(REPLACE ";" "," _san "${GAITLIFT_SANITIZE}")
   set(_gaitlift_sanitize_flags -fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # Line tables are all a sanitizer's report needs; full debug info makes the build and its links much slower.
+    list(APPEND _gaitlift_sanitize_flags -gline-tables-only)
+  endif()
 endif()
 
 function(gaitlift_target_defaults target)

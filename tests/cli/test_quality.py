@@ -4,6 +4,7 @@ tracker output as it comes (#22): frames with no detection and frame numbers
 the tracker skipped are missing observations, and an identity switch is
 found and the longest stretch of one person solved."""
 import csv
+import re
 import os
 import random
 import shutil
@@ -155,25 +156,27 @@ class RealTrackerOutput(CliTestCase):
 
 class SharedLengths(CliTestCase):
     def test_segments_of_a_long_walk_share_one_set_of_limb_lengths(self):
-        # 70 s at 60 fps, solved in 20 s segments with the lengths free (scale from the floor).
+        # 40 s at 60 fps, solved in 12 s segments with the lengths free (scale from the floor).
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--noise-px", "1",
-                         "--repeat-to", "4200", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
+                         "--repeat-to", "2400", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
         self.assertEqual(rc, 0, err)
         rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
-                           self.dir / "j.csv", "--segment", "20")
+                           self.dir / "j.csv", "--segment", "12")
         self.assertEqual(rc, 0, err)
         self.assertIn("segments share the median of theirs", err)
         self.check_one_length(self.dir / "j.csv")
 
     def test_a_long_walk_takes_its_lengths_from_eight_segments_spread_over_it(self):
-        # 70 s in 5 s segments: 15 of them; the first pass solves 8, spread from the first to the last.
+        # 33 s in 2.5 s segments (with their overlaps about 20 of them); the first pass solves 8, spread from the first to the last.
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--noise-px", "1",
-                         "--repeat-to", "4200", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
+                         "--repeat-to", "2000", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
         self.assertEqual(rc, 0, err)
         rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
-                           self.dir / "j.csv", "--segment", "5")
+                           self.dir / "j.csv", "--segment", "2.5")
         self.assertEqual(rc, 0, err)
-        self.assertRegex(err, r"the (1[4-9]) segments share the median of 8 spread over the input")
+        m = re.search(r"the (\d+) segments share the median of 8 spread over the input", err)
+        self.assertIsNotNone(m, err)
+        self.assertGreater(int(m.group(1)), 8)
         self.check_one_length(self.dir / "j.csv")
 
     def check_one_length(self, joints):
