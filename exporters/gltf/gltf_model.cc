@@ -9,28 +9,11 @@
 #include "gaitlift/core/text.h"
 
 namespace gaitlift::exporters {
-namespace {
-
-// Keeps an image's encoded bytes as they are: nothing here draws pixels, and re-encoding would change them.
-bool KeepImageBytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes,
-                    int size, void*) {
-  image->image.assign(bytes, bytes + size);
-  image->as_is = true;
-  return true;
-}
-
-// Writes no image files: every image is in a buffer view by the time a model is serialised.
-bool WriteNoImage(const std::string*, const std::string*, const tinygltf::Image*, bool, std::string*, void*) {
-  return false;
-}
-
-}  // namespace
 
 Status LoadGltfModel(const std::string& path, tinygltf::Model* m) {
   GAITLIFT_ASSIGN_OR_RETURN(std::string bytes, ReadFileToString(path, 512u << 20));
   const bool binary = bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0;
   tinygltf::TinyGLTF io;
-  io.SetImageLoader(KeepImageBytes, nullptr);
   std::string err, warn;
   std::string base = std::filesystem::path(path).parent_path().string();
   if (base.empty()) base = ".";
@@ -161,13 +144,11 @@ StatusOr<std::vector<PendingFile>> SerialiseGltf(tinygltf::Model* m, const std::
   if (m->buffers.size() != 1) return Internal(path + ": expected all data in one buffer");
   m->buffers[0].uri.clear();
   tinygltf::TinyGLTF io;
-  io.SetImageWriter(WriteNoImage, nullptr);
   std::ostringstream os;
   if (!io.WriteGltfSceneToStream(m, os, !binary, binary)) return Internal(path + ": tinygltf could not serialise");
   std::string bytes = os.str();
   tinygltf::Model back;
   std::string err, warn;
-  io.SetImageLoader(KeepImageBytes, nullptr);
   const bool ok =
       binary ? io.LoadBinaryFromMemory(&back, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
                                        static_cast<unsigned>(bytes.size()))

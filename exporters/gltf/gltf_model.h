@@ -15,8 +15,11 @@
 namespace gaitlift::exporters {
 
 // Reads a .glb or .gltf. URIs that leave the file's folder are refused
-// before tinygltf opens them; images are kept as their encoded bytes
-// (image.image holds the file's bytes, never decoded pixels).
+// before tinygltf opens them. tinygltf decodes the images (image.image holds
+// pixels); their encoded bytes stay in their buffer views or files. No
+// setter of tinygltf::TinyGLTF is called anywhere: Debian's libtinygltf.so
+// lays the class out otherwise than its header, and SetImageLoader wrote
+// over the caller's stack (found by the fuzz smoke under ASan).
 Status LoadGltfModel(const std::string& path, tinygltf::Model* model);
 
 // Reads accessor `index` of `components` values per element: floats, or

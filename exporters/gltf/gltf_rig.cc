@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <set>
 
 #include "gaitlift/core/text.h"
@@ -57,6 +58,52 @@ struct BoundVertex {
   float weights[4] = {0, 0, 0, 0};
   Eigen::Matrix4d* bind[4] = {nullptr, nullptr, nullptr, nullptr};
 };
+
+// The encoded bytes of an image a rig names by URI: a data: URI's (base64), or those of the file beside the rig
+// (LoadGltfModel has refused URIs that leave its folder).
+StatusOr<std::string> ImageBytes(const std::string& rig_path, const std::string& uri) {
+  if (uri.rfind("data:", 0) == 0) {
+    const size_t comma = uri.find(',');
+    if (comma == std::string::npos || uri.rfind(";base64", comma) == std::string::npos) {
+      return InvalidArgument(rig_path + ": an image's data URI is not base64");
+    }
+    std::string out;
+    unsigned buffer = 0;
+    int bits = 0;
+    for (size_t i = comma + 1; i < uri.size() && uri[i] != '='; ++i) {
+      const char c = uri[i];
+      const int v = c >= 'A' && c <= 'Z'   ? c - 'A'
+                    : c >= 'a' && c <= 'z' ? c - 'a' + 26
+                    : c >= '0' && c <= '9' ? c - '0' + 52
+                    : c == '+'             ? 62
+                    : c == '/'             ? 63
+                                           : -1;
+      if (v < 0) return InvalidArgument(rig_path + ": an image's data URI has a character that is not base64");
+      buffer = (buffer << 6) | static_cast<unsigned>(v);
+      bits += 6;
+      if (bits >= 8) {
+        bits -= 8;
+        out += static_cast<char>((buffer >> bits) & 0xFF);
+      }
+    }
+    return out;
+  }
+  std::string name;  // Percent-decoded.
+  for (size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
+      name += static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      name += uri[i];
+    }
+  }
+  const std::filesystem::path file = std::filesystem::path(rig_path).parent_path() / name;
+  auto bytes = ReadFileToString(file.string(), 512u << 20);
+  if (!bytes.ok())
+    return InvalidArgument(rig_path + ": image '" + uri + "' could not be read: " + bytes.status().message());
+  return *bytes;
+}
 
 }  // namespace
 
@@ -378,20 +425,20 @@ StatusOr<std::vector<PendingFile>> GltfRig::Format(const anim::AnimationClip& cl
   BufferBuilder bb(&m);
   for (tinygltf::Image& image : m.images) {
     if (image.bufferView < 0) {
-      if (image.image.empty()) return InvalidArgument(impl_->path + ": image '" + image.uri + "' could not be read");
+      GAITLIFT_ASSIGN_OR_RETURN(std::string bytes, ImageBytes(impl_->path, image.uri));
       if (image.mimeType.empty()) {
-        const auto& px = image.image;
         const std::string uri = ToLower(image.uri);
-        image.mimeType = px.size() > 4 && px[0] == 0x89 && px[1] == 'P'    ? "image/png"
-                         : px.size() > 2 && px[0] == 0xFF && px[1] == 0xD8 ? "image/jpeg"
-                         : EndsWith(uri, ".webp")                          ? "image/webp"
-                         : EndsWith(uri, ".ktx2")                          ? "image/ktx2"
-                                                                           : "image/png";
+        const auto* px = reinterpret_cast<const unsigned char*>(bytes.data());
+        image.mimeType = bytes.size() > 4 && px[0] == 0x89 && px[1] == 'P'    ? "image/png"
+                         : bytes.size() > 2 && px[0] == 0xFF && px[1] == 0xD8 ? "image/jpeg"
+                         : EndsWith(uri, ".webp")                             ? "image/webp"
+                         : EndsWith(uri, ".ktx2")                             ? "image/ktx2"
+                                                                              : "image/png";
       }
-      image.bufferView = bb.Add(image.image.data(), image.image.size(), 0);
+      image.bufferView = bb.Add(bytes.data(), bytes.size(), 0);
       image.uri.clear();
     }
-    image.image.clear();
+    image.image.clear();  // Decoded pixels: the encoded bytes are what is written.
   }
   // The clip: one time base, a rotation channel per joint, translations on the root and moved joints.
   const size_t n = clip.num_frames();

@@ -237,6 +237,39 @@ class Importers(unittest.TestCase):
             self.assertIn("gaitlift", " ".join(r["actions"]))
             self.check_rig_on_the_floor(r, rig.name)
 
+    def test_a_gltf_rig_with_image_files_comes_out_whole(self):
+        # A .gltf rig whose buffer and texture are files beside it (the texture's name has a space, so its URI is
+        # percent-encoded): the .glb written from it holds the texture's bytes unchanged.
+        data = open(SHARED / "gltf" / "CesiumMan.glb", "rb").read()
+        length = int.from_bytes(data[12:16], "little")
+        doc = json.loads(data[20:20 + length])
+        blob = data[20 + length + 8:]
+        work = self.dir / "uri_rig"
+        work.mkdir(exist_ok=True)
+        view = doc["bufferViews"][doc["images"][0]["bufferView"]]
+        mime = doc["images"][0]["mimeType"]  # CesiumMan's texture is a JPEG.
+        png = blob[view.get("byteOffset", 0):view.get("byteOffset", 0) + view["byteLength"]]
+        (work / "cesium skin.img").write_bytes(png)
+        (work / "cesium.bin").write_bytes(blob[:doc["buffers"][0]["byteLength"]])
+        doc["buffers"][0]["uri"] = "cesium.bin"
+        doc["images"][0] = {"uri": "cesium%20skin.img"}  # No mimeType: it is told from the bytes.
+        (work / "cesium.gltf").write_text(json.dumps(doc))
+        out = work / "out.glb"
+        rc, _, err = run("retarget", self.dir / "joints.csv", "-o", out, "--skeleton", work / "cesium.gltf", "-q")
+        self.assertEqual(rc, 0, err)
+        written = open(out, "rb").read()
+        wlen = int.from_bytes(written[12:16], "little")
+        wdoc = json.loads(written[20:20 + wlen])
+        wblob = written[20 + wlen + 8:]
+        image = wdoc["images"][0]
+        self.assertNotIn("uri", image)
+        self.assertEqual(image["mimeType"], mime)
+        v = wdoc["bufferViews"][image["bufferView"]]
+        self.assertEqual(wblob[v.get("byteOffset", 0):v.get("byteOffset", 0) + v["byteLength"]], png)
+        p = subprocess.run([NODE, str(NODE_DIR / "validate_gltf.mjs"), "--like", str(SHARED / "gltf" / "CesiumMan.glb"),
+                            str(out)], capture_output=True, text=True, timeout=300)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+
     def test_readme_rig_example(self):
         # The README's rig example, run as written (from a folder holding joints.csv, with the project's tests/
         # and scripts/ beside it): a textured character rendered mid-stride, its feet on the floor.
