@@ -17,9 +17,11 @@ namespace gaitlift::exporters {
 // Reads a .glb or .gltf. URIs that leave the file's folder are refused
 // before tinygltf opens them. tinygltf decodes the images (image.image holds
 // pixels); their encoded bytes stay in their buffer views or files. No
-// setter of tinygltf::TinyGLTF is called anywhere: Debian's libtinygltf.so
-// lays the class out otherwise than its header, and SetImageLoader wrote
-// over the caller's stack (found by the fuzz smoke under ASan).
+// setter of tinygltf::TinyGLTF is called anywhere: with Debian's
+// libtinygltf.so, SetImageLoader, even with a loader that does nothing,
+// made the model's destructor free a wild pointer (the fuzz smoke, ASan,
+// CesiumMan.glb); most likely the library and its header disagree on the
+// class's layout.
 Status LoadGltfModel(const std::string& path, tinygltf::Model* model);
 
 // Reads accessor `index` of `components` values per element: floats, or
