@@ -1102,13 +1102,28 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
       out.at(f, lj.hip) = hip;
       out.at(f, lj.knee) = knee;
       out.at(f, lj.ankle) = ankle;
+      // With the floor known (extrinsics), a toe or heel the fit puts below it turns up about the ankle onto it,
+      // keeping the foot's length and heading: a real tracker's toe point sits low (on the OpenPose sample the
+      // toes were 5-9 cm under the floor with the ankles 6 cm above it). A one-sided floor prior on the toes in
+      // the fit itself lifted the whole walker instead (ankles 13 cm up): not taken.
+      const auto onto_floor = [&](Eigen::Vector3d p) {
+        const double level = (1.0 - w) * wa[model::kFloor] + w * wb[model::kFloor];
+        if (!in_.world_from_extrinsics || p.y() >= level || ankle.y() <= level) return p;
+        const Eigen::Vector3d d = p - ankle;
+        Eigen::Vector2d across(d.x(), d.z());
+        if (across.norm() < 1e-9) across = Eigen::Vector2d(fr.fwd.x(), fr.fwd.z());
+        across.normalize();
+        const double drop = ankle.y() - level;
+        const double reach = std::sqrt(std::max(d.squaredNorm() - drop * drop, 0.0));
+        return Eigen::Vector3d(ankle.x() + reach * across.x(), level, ankle.z() + reach * across.y());
+      };
       if (in_.toe) {
-        out.at(f, lj.toe) =
-            ankle + model::FootDirection(fr, s.foot[side][0][f], s.glob.data(), side) * s.glob[model::kToeLength];
+        out.at(f, lj.toe) = onto_floor(ankle + model::FootDirection(fr, s.foot[side][0][f], s.glob.data(), side) *
+                                                   s.glob[model::kToeLength]);
       }
       if (in_.heel) {
-        out.at(f, lj.heel) =
-            ankle + model::FootDirection(fr, s.foot[side][1][f], s.glob.data(), side) * s.glob[model::kHeelLength];
+        out.at(f, lj.heel) = onto_floor(ankle + model::FootDirection(fr, s.foot[side][1][f], s.glob.data(), side) *
+                                                    s.glob[model::kHeelLength]);
       }
     }
     for (int j = 0; j < kNumJoints; ++j) {

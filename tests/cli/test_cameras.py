@@ -191,3 +191,29 @@ class HeightWithExtrinsics(CliTestCase):
             # The floor's scale is good to ~3 % here (the ankle's height is anthropometry's, not this rig's).
             self.assertLess(abs(est - truth), 0.05, f"{joint}: lowest {est:.3f} m, truth {truth:.3f} m")
             self.assertGreater(est, truth - 0.02, f"{joint}: lowest {est:.3f} m, below the truth's {truth:.3f} m")
+
+    def test_a_tracker_that_puts_the_toes_low_does_not_sink_them_through_the_floor(self):
+        # A real tracker's toe point sits low (the OpenPose sample's toes came out 5-9 cm under the floor, the
+        # ankles on it). Here every toe is reported 25 px lower in the image than it is (the toes then came out
+        # 7 cm under the floor); with the floor known they stay on it, and the ankles where they were.
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_007_04.bvh", "--camera", "paper", "-o", self.dir / "t.csv",
+                         "--truth", self.dir / "truth.csv", "--noise-px", "1", "--yaw", "70", "-q")
+        self.assertEqual(rc, 0, err)
+        with open(self.dir / "t.csv") as f:
+            rows = list(csv.DictReader(f))
+        for r in rows:
+            for side in "LR":
+                if r[f"{side}Toe_y"]:
+                    r[f"{side}Toe_y"] = str(float(r[f"{side}Toe_y"]) + 25.0)
+        with open(self.dir / "low.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+            w.writeheader()
+            w.writerows(rows)
+        rc, out, err = run("reconstruct", self.dir / "low.csv", "--camera", self.dir / "t.camera.yaml", "-o",
+                           self.dir / "j.csv", "--height", "1.75", "--force")
+        self.assertEqual(rc, 0, err)
+        for joint in ("LToe", "RToe"):
+            self.assertGreater(self.lowest(self.dir / "j.csv", joint), -0.01, f"{joint} sinks through the floor")
+        for joint in ("LAnkle", "RAnkle"):
+            truth, est = self.lowest(self.dir / "truth.csv", joint), self.lowest(self.dir / "j.csv", joint)
+            self.assertLess(abs(est - truth), 0.05, f"{joint}: lowest {est:.3f} m, truth {truth:.3f} m")
