@@ -127,6 +127,19 @@ int BufferBuilder::Accessor(int view, int component, int type, size_t count, std
   return static_cast<int>(m_->accessors.size()) - 1;
 }
 
+void AddLinearChannel(tinygltf::Animation* anim, int input, int output, int node, const std::string& path) {
+  tinygltf::AnimationSampler s;
+  s.input = input;
+  s.output = output;
+  s.interpolation = "LINEAR";
+  anim->samplers.push_back(s);
+  tinygltf::AnimationChannel c;
+  c.sampler = static_cast<int>(anim->samplers.size()) - 1;
+  c.target_node = node;
+  c.target_path = path;
+  anim->channels.push_back(c);
+}
+
 tinygltf::Value ContactExtras(const std::vector<std::array<bool, 2>>& contact) {
   tinygltf::Value::Object o;
   for (int s = 0; s < 2; ++s) {

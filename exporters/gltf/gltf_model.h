@@ -43,6 +43,10 @@ class BufferBuilder {
   tinygltf::Model* m_;
 };
 
+// Appends to `anim` a LINEAR sampler from accessor `input` (times) to
+// `output` (values), and the channel that drives `node`'s `path` with it.
+void AddLinearChannel(tinygltf::Animation* anim, int input, int output, int node, const std::string& path);
+
 // The clip's extras: {"contact_l": [0|1 per frame], "contact_r": [...]} (feet planted).
 tinygltf::Value ContactExtras(const std::vector<std::array<bool, 2>>& contact);
 

@@ -450,16 +450,8 @@ StatusOr<std::vector<PendingFile>> GltfRig::Format(const anim::AnimationClip& cl
   anim.name = options.clip_name;
   if (!options.contact.empty()) anim.extras = ContactExtras(options.contact);
   auto add_channel = [&](int node, const char* what, const std::vector<float>& values, int type) {
-    tinygltf::AnimationSampler s;
-    s.input = time_acc;
-    s.output = bb.Accessor(bb.Add(values.data(), values.size() * 4, 0), kFloat, type, n);
-    s.interpolation = "LINEAR";
-    anim.samplers.push_back(s);
-    tinygltf::AnimationChannel c;
-    c.sampler = static_cast<int>(anim.samplers.size()) - 1;
-    c.target_node = node;
-    c.target_path = what;
-    anim.channels.push_back(c);
+    AddLinearChannel(&anim, time_acc, bb.Accessor(bb.Add(values.data(), values.size() * 4, 0), kFloat, type, n), node,
+                     what);
   };
   const size_t J = sk.joints.size();
   std::vector<std::vector<float>> rot(J, std::vector<float>(4 * n));

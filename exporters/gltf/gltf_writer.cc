@@ -194,16 +194,7 @@ StatusOr<std::vector<PendingFile>> FormatGltf(const anim::Skeleton& sk, const an
   anim.name = options.clip_name;
   if (!options.contact.empty()) anim.extras = ContactExtras(options.contact);
   auto add_channel = [&](int node, const char* path_name, int output) {
-    tinygltf::AnimationSampler s;
-    s.input = time_acc;
-    s.output = output;
-    s.interpolation = "LINEAR";
-    anim.samplers.push_back(s);
-    tinygltf::AnimationChannel c;
-    c.sampler = static_cast<int>(anim.samplers.size()) - 1;
-    c.target_node = node;
-    c.target_path = path_name;
-    anim.channels.push_back(c);
+    AddLinearChannel(&anim, time_acc, output, node, path_name);
   };
   std::vector<float> trans(3 * n);
   for (size_t f = 0; f < n; ++f) {
