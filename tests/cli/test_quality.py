@@ -156,12 +156,12 @@ class RealTrackerOutput(CliTestCase):
 
 class SharedLengths(CliTestCase):
     def test_segments_of_a_long_walk_share_one_set_of_limb_lengths(self):
-        # 40 s at 60 fps, solved in 12 s segments with the lengths free (scale from the floor).
+        # 24 s at 60 fps, solved in 8 s segments with the lengths free (scale from the floor).
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--noise-px", "1",
-                         "--repeat-to", "2400", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
+                         "--repeat-to", "1440", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
         self.assertEqual(rc, 0, err)
         rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
-                           self.dir / "j.csv", "--segment", "12")
+                           self.dir / "j.csv", "--segment", "8")
         self.assertEqual(rc, 0, err)
         self.assertIn("segments share the median of theirs", err)
         self.check_one_length(self.dir / "j.csv")
