@@ -55,8 +55,8 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   const int length = std::max(60, static_cast<int>(std::lround(options.segment_s * in.fps)));
   const int overlap = std::max(8, static_cast<int>(std::lround(1.0 * in.fps)));
   const std::vector<Segment> segs = Segments(n, length, overlap);
-  if (segs.size() == 1) {
-    return SolveRobustSegment(in, options, report);
+  if (segs.size() == 1) {  // No pool of segments: the segment's solve may use the threads.
+    return SolveRobustSegment(in, options, report, options.num_threads);
   }
   // Each segment gets its own slice of the pixels, made by the worker that
   // solves it and freed after (slices of all of them at once would hold the

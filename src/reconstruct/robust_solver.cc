@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <memory>
 #include <optional>
+#include <thread>
 
 #include "cost_functions/ankle_costs.h"
 #include "cost_functions/leg_model.h"
@@ -136,7 +137,9 @@ class RobustSolver {
     }
   }
 
-  StatusOr<JointTrajectories3d> Run(ReconstructionReport* report);
+  // With threads >= 2 the two initial facings, when there are two, are
+  // solved side by side (each solve is sequential: the result is the same).
+  StatusOr<JointTrajectories3d> Run(ReconstructionReport* report, int threads = 1);
   // The full-rate solve from a solve of every k-th frame (`coarse`, already
   // run): its state interpolated in time, then stage 1 at the full rate with
   // the gait-cycle prior pulling towards the coarse solve's legs one cycle
@@ -1204,7 +1207,7 @@ StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const RobustSolver& co
   return Output(state_, report);
 }
 
-StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
+StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, int threads) {
   Initialise();
   if (alt_ || in_.toe || in_.heel || o_.stance_slip_m_s > 0 || o_.cycle_sigma_deg > 0 || o_.thigh_sum_sigma_deg > 0 ||
       o_.foot_angle_sigma_deg > 0) {
@@ -1212,10 +1215,20 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
     // kFacingIterations each, and the better one solved on: Levenberg-
     // Marquardt's iterations to its limit (60) chose the same facing on the
     // bench's 48 cases, at four times the cost on a loop.
+    ReconstructionReport r = *report;
+    double alt_cost = 0.0;
+    std::thread alt_thread;
+    if (alt_ && threads > 1) {
+      alt_thread = std::thread([&] { alt_cost = BuildAndSolve(&*alt_, &r, 0, kFacingIterations); });
+    }
     const double cost = BuildAndSolve(&state_, report, 0, alt_ ? kFacingIterations : 0);
     if (alt_) {
-      ReconstructionReport r = *report;
-      if (BuildAndSolve(&*alt_, &r, 0, kFacingIterations) < cost) {
+      if (alt_thread.joinable()) {
+        alt_thread.join();
+      } else {
+        alt_cost = BuildAndSolve(&*alt_, &r, 0, kFacingIterations);
+      }
+      if (alt_cost < cost) {
         state_ = std::move(*alt_);
         *report = r;
       }
@@ -1239,7 +1252,7 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report) {
 }  // namespace
 
 StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const LegReconstructorOptions& options,
-                                                 ReconstructionReport* report) {
+                                                 ReconstructionReport* report, int threads) {
   // Above ~40 fps, every k-th frame (about 30 fps) is solved first, then the
   // full rate from it: the factorisation's cost grows with the frames in a
   // gait cycle squared (the cycle links), and consecutive frames at 60-120
@@ -1248,7 +1261,7 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   const int k = static_cast<int>(std::floor(in.fps / kCoarseFps + 0.25));
   if (k < 2 || n < 16 * k) {
     RobustSolver solver(in, options);
-    return solver.Run(report);
+    return solver.Run(report, threads);
   }
   Tracks2d coarse_tracks;
   coarse_tracks.has_joint = in.tracks->has_joint;
@@ -1264,7 +1277,7 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   coarse_in.fps = in.fps / k;
   RobustSolver coarse(coarse_in, options, /*coarse_pass=*/true);
   ReconstructionReport coarse_report = *report;
-  GAITLIFT_RETURN_IF_ERROR(coarse.Run(&coarse_report).status());
+  GAITLIFT_RETURN_IF_ERROR(coarse.Run(&coarse_report, threads).status());
   RobustSolver fine(in, options);
   return fine.RunFromCoarse(coarse, k, report);
 }

@@ -31,9 +31,11 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
 // Frames [begin, end) of the tracks (robust_segments.cc).
 Tracks2d SliceTracks(const Tracks2d& tracks, size_t begin, size_t end);
 
-// Solves one stretch of frames in one problem (robust_solver.cc).
+// Solves one stretch of frames in one problem (robust_solver.cc), on up to
+// `threads` threads (2 at most are used: the initial facings side by side);
+// the result does not depend on them.
 StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const LegReconstructorOptions& options,
-                                                 ReconstructionReport* report);
+                                                 ReconstructionReport* report, int threads = 1);
 
 // Solves, in overlapping segments of options.segment_s when longer, on up to
 // options.num_threads threads (robust_segments.cc); positions in the solver's
