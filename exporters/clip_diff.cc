@@ -5,13 +5,12 @@
 
 #include "gaitlift/anim/rotation.h"
 #include "gaitlift/core/text.h"
+#include "gaitlift/core/units.h"
 #include "gaitlift/exporters/bvh_document.h"
 #include "gaitlift/exporters/gltf_exporter.h"
 
 namespace gaitlift::exporters {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 enum class Kind { kBvh, kGltf, kUnknown };
 
@@ -114,9 +113,9 @@ StatusOr<Flat> Load(const std::string& path, Kind kind, std::unique_ptr<bvh::Doc
 }
 
 double AngleDeg(const Flat& a, const Flat& b, long long f, size_t j) {
-  if (!a.quat.empty() && !b.quat.empty()) return anim::RotationAngleBetween(a.quat[f][j], b.quat[f][j]) * kRadToDeg;
+  if (!a.quat.empty() && !b.quat.empty()) return RadToDeg(anim::RotationAngleBetween(a.quat[f][j], b.quat[f][j]));
   const Eigen::Quaterniond qa(a.rot[f][j]), qb(b.rot[f][j]);
-  return anim::RotationAngleBetween(qa, qb) * kRadToDeg;
+  return RadToDeg(anim::RotationAngleBetween(qa, qb));
 }
 
 // The channel of joint j that differs most, when both files write the same channels.

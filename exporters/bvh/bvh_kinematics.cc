@@ -1,6 +1,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "gaitlift/core/units.h"
 #include "gaitlift/exporters/bvh_document.h"
 
 namespace gaitlift::bvh {
@@ -16,7 +17,7 @@ Eigen::Matrix3d ChannelRotation(const Document& doc, int j, long long frame) {
   for (size_t k = 0; k < joint.channels.size(); ++k) {
     const Channel c = joint.channels[k];
     if (!IsRotation(c)) continue;
-    const double a = doc.value(frame, joint.first_channel + static_cast<int>(k)) * std::numbers::pi / 180.0;
+    const double a = DegToRad(doc.value(frame, joint.first_channel + static_cast<int>(k)));
     const Eigen::Vector3d axis = c == Channel::kXrotation   ? Eigen::Vector3d::UnitX()
                                  : c == Channel::kYrotation ? Eigen::Vector3d::UnitY()
                                                             : Eigen::Vector3d::UnitZ();

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "gaitlift/core/units.h"
+
 namespace gaitlift::anim {
 
 std::string EulerOrder::Name() const {
@@ -27,7 +29,7 @@ bool EulerOrder::Parse(const std::string& name, EulerOrder* out) {
 Eigen::Matrix3d MatrixFromEulerDeg(const EulerOrder& order, const Eigen::Vector3d& angles_deg) {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   for (int i = 0; i < 3; ++i) {
-    R = R * Eigen::AngleAxisd(angles_deg[i] * M_PI / 180.0, Eigen::Vector3d::Unit(order.axes[i])).toRotationMatrix();
+    R = R * Eigen::AngleAxisd(DegToRad(angles_deg[i]), Eigen::Vector3d::Unit(order.axes[i])).toRotationMatrix();
   }
   return R;
 }
@@ -51,7 +53,7 @@ Eigen::Vector3d EulerDegFromMatrix(const EulerOrder& order, const Eigen::Matrix3
     c = std::atan2(-s * R(i, j), R(i, i));
   } else {
     // Gimbal lock: keep a at its previous value and put the rest in c.
-    a = previous_deg[0] * M_PI / 180.0;
+    a = DegToRad(previous_deg[0]);
     const Eigen::Matrix3d Ra = Eigen::AngleAxisd(a, Eigen::Vector3d::Unit(i)).toRotationMatrix();
     const Eigen::Matrix3d rest = Ra.transpose() * R;  // = R_j(b) R_k(c)
     const Eigen::Matrix3d Rb = Eigen::AngleAxisd(b, Eigen::Vector3d::Unit(j)).toRotationMatrix();
@@ -59,10 +61,9 @@ Eigen::Vector3d EulerDegFromMatrix(const EulerOrder& order, const Eigen::Matrix3
     const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
     c = std::atan2(Rc(k2, k1), Rc(k1, k1));
   }
-  const double deg = 180.0 / M_PI;
-  Eigen::Vector3d first(a * deg, b * deg, c * deg);
+  Eigen::Vector3d first(RadToDeg(a), RadToDeg(b), RadToDeg(c));
   // The twin solution: (a + 180, 180 - b, c + 180).
-  Eigen::Vector3d twin(a * deg + 180.0, 180.0 - b * deg, c * deg + 180.0);
+  Eigen::Vector3d twin(RadToDeg(a) + 180.0, 180.0 - RadToDeg(b), RadToDeg(c) + 180.0);
   for (Eigen::Vector3d* v : {&first, &twin}) {
     for (int n = 0; n < 3; ++n) (*v)[n] = Nearest((*v)[n], previous_deg[n]);
   }

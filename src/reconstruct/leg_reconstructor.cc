@@ -1,18 +1,20 @@
 #include "gaitlift/reconstruct/leg_reconstructor.h"
 
 #include <algorithm>
-#include <utility>
 #include <chrono>
 #include <cmath>
+#include <utility>
 
-#include "gaitlift/core/text.h"
 #include "ga_sequence.h"
+#include "gaitlift/core/anthropometry.h"
+#include "gaitlift/core/text.h"
 #include "robust_solver.h"
 
 namespace gaitlift::reconstruct {
 namespace {
-constexpr double kThighPerHeight = 0.245, kShankPerHeight = 0.246;  // Winter 2009, Fig. 4.1.
-constexpr double kAnkleHeightPerLeg = 0.039 / 0.491;
+using anthropometry::kShankPerHeight;
+using anthropometry::kThighPerHeight;
+constexpr double kAnkleHeightPerLeg = anthropometry::kAnkleHeightPerHeight / anthropometry::kLegPerHeight;
 }  // namespace
 
 Status LegReconstructorOptions::Validate() const {

@@ -1,10 +1,12 @@
 
 
+#include "gaitlift/reconstruct/paper_ga.h"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
 
-#include "gaitlift/reconstruct/paper_ga.h"
+#include "gaitlift/core/units.h"
 
 namespace gaitlift::reconstruct {
 namespace {
@@ -13,7 +15,7 @@ bool Seen(const Eigen::Vector3d& a) { return !std::isnan(a.x()); }
 
 // Normal from the two angles; false when no unit normal has those angles.
 bool NormalFromAngles(double tx_deg, double ty_deg, Eigen::Vector3d* n) {
-  const double cx = std::cos(tx_deg * M_PI / 180.0), cy = std::cos(ty_deg * M_PI / 180.0);
+  const double cx = std::cos(DegToRad(tx_deg)), cy = std::cos(DegToRad(ty_deg));
   const double z2 = 1.0 - cx * cx - cy * cy;
   if (z2 < 0) return false;
   *n = Eigen::Vector3d(cx, cy, std::sqrt(z2));
@@ -21,8 +23,8 @@ bool NormalFromAngles(double tx_deg, double ty_deg, Eigen::Vector3d* n) {
 }
 
 void AnglesFromNormal(const Eigen::Vector3d& n, double* tx, double* ty) {
-  *tx = std::acos(std::clamp(n.x(), -1.0, 1.0)) * 180.0 / M_PI;
-  *ty = std::acos(std::clamp(n.y(), -1.0, 1.0)) * 180.0 / M_PI;
+  *tx = RadToDeg(std::acos(std::clamp(n.x(), -1.0, 1.0)));
+  *ty = RadToDeg(std::acos(std::clamp(n.y(), -1.0, 1.0)));
 }
 
 struct Terms {
@@ -119,7 +121,7 @@ class Ga {
     for (size_t g = 0; g < layout_.points.size(); ++g) {
       K[layout_.points[g].first][layout_.points[g].second] = Decode(bits, 2 + static_cast<int>(g), o_.k_min, o_.k_max);
     }
-    if (!NormalFromAngles(tx, ty, &n)) return 1e3 + std::abs(std::cos(tx * M_PI / 180)) + std::abs(std::cos(ty * M_PI / 180));
+    if (!NormalFromAngles(tx, ty, &n)) return 1e3 + std::abs(std::cos(DegToRad(tx))) + std::abs(std::cos(DegToRad(ty)));
     const Terms t = ErrorTerms(p_, K, n);
     if (n_out) *n_out = n;
     if (K_out) *K_out = K;

@@ -13,6 +13,8 @@
 #include "cost_functions/leg_model.h"
 #include "cost_functions/leg_observation_cost.h"
 #include "cost_functions/linear_costs.h"
+#include "gaitlift/core/anthropometry.h"
+#include "gaitlift/core/units.h"
 #include "least_squares.h"
 
 namespace gaitlift::reconstruct {
@@ -22,28 +24,28 @@ using model::Frame;
 using model::Vec3;
 constexpr int kM = model::kNumMid, kW = model::kNumWindow, kG = model::kNumGlobals;
 
-// Anthropometry (Winter, Biomechanics and Motor Control of Human Movement,
-// 4th ed. 2009, Fig. 4.1, segment lengths as fractions of height H):
-// hip-knee 0.245 H, knee-ankle 0.246 H, ankle height 0.039 H, foot length
-// 0.152 H, hip width 0.191 H (of which the hip joint centres are ~0.09 H
-// either side of the midline, Bell et al. 1990).
-constexpr double kAnkleHeightPerLeg = 0.039 / 0.491;
+// Proportions of the leg (gaitlift/core/anthropometry.h).
+constexpr double kAnkleHeightPerLeg = anthropometry::kAnkleHeightPerHeight / anthropometry::kLegPerHeight;
 constexpr double kHeightLegSigma = 0.04;  // A leg's spread about Winter's share of the height (fraction, 1 sigma).
-constexpr double kHalfPelvisPerLeg = 0.09 / 0.491 * 0.55;  // hip joint centres, ~0.1 of the leg
+// The start value of half the hip joints' spacing: about a tenth of the leg
+// (0.05 H; the fit finds its own, and skeletons put it anywhere from 0.03 to
+// 0.055 H: #19's loops 9.7 cm apart, the bench's walks 13-19 cm).
+constexpr double kHalfPelvisPerLeg = 0.09 / anthropometry::kLegPerHeight * 0.55;
 constexpr double kToePerLeg = 0.16;
 constexpr double kHeelPerLeg = 0.08;
 // The two thigh angles in the sagittal plane sum to 16-27 deg on average
 // over the six walking clips of ../shared/data/mocap (SD 7-10 deg): the
 // pelvis's forward tilt. The start value; the solve measures its own.
-constexpr double kThighSumRad = 20.0 * M_PI / 180.0;
+constexpr double kThighSumRad = DegToRad(20.0);
 // Facing from the hips' left-right order needs them this far apart in the
 // image, in units of the pixel noise.
 constexpr double kHipOrderPx = 10.0;
 constexpr double kGravity = 9.81;  // m/s^2
-constexpr double kMaxLeanRad = 15.0 * M_PI / 180.0;
+constexpr double kMaxLeanRad = DegToRad(15.0);
 constexpr double kLeanMinTravelM = 0.15;  // In half a second: slower walkers are not taken to lean.
 // Normalised units (leg length 1) in metres, for physical rates: an average leg.
 constexpr double kLegPerUnitM = 0.87;
+constexpr double kAverageHeightM = 1.75;  // An average adult: the free scale's start.
 // Inputs faster than this (frames a second) are solved at about this rate first.
 constexpr double kCoarseFps = 30.0;
 // Stage-0 iterations after which two facings are compared.
@@ -52,7 +54,7 @@ constexpr int kFacingIterations = 30;
 constexpr double kInPlaceLegsPerSecond = 0.1;
 // Knees bent forwards beyond this are mirrored; flexion stays below 150 deg.
 constexpr double kForwardKneeDeg = 10.0;
-constexpr double kMaxKneeFlexion = 150.0 * M_PI / 180.0;
+constexpr double kMaxKneeFlexion = DegToRad(150.0);
 // A knee seen edge-on takes its mirror image where that is this much nearer
 // the flexion one gait cycle away.
 constexpr double kCycleKneeDeg = 15.0;
@@ -232,9 +234,9 @@ void RobustSolver::Initialise() {
   s.glob[model::kAnkleHeight] = kAnkleHeightPerLeg * leg_;
   if (floor_scale_) {
     // Start from an average adult (1.75 m): the floor decides the rest.
-    s.glob[model::kScale] = leg_ = in_.shared_scale > 0    ? in_.shared_scale
+    s.glob[model::kScale] = leg_ = in_.shared_scale > 0   ? in_.shared_scale
                                    : in_.height_leg_m > 0 ? in_.height_leg_m
-                                                          : 0.491 * 1.75;
+                                                          : anthropometry::kLegPerHeight * kAverageHeightM;
     s.glob[model::kHalfWidth] = kHalfPelvisPerLeg * leg_;
     s.glob[model::kToeLength] = kToePerLeg * leg_;
     s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
@@ -584,7 +586,7 @@ double RobustSolver::MirroredFlexion(const State& s, int side, int f) const {
 }
 
 void RobustSolver::UnbendKnees(State* s) const {
-  const double limit = -kForwardKneeDeg * M_PI / 180.0;
+  const double limit = DegToRad(-kForwardKneeDeg);
   for (int side = 0; side < 2; ++side) {
     if (!in_.legs[side]) continue;
     for (int f = 0; f < n_; ++f) {
@@ -598,7 +600,7 @@ void RobustSolver::UnbendKnees(State* s) const {
 void RobustSolver::CycleKnees(State* s) const {
   if (s->period <= 0) return;
   const int T = s->period;
-  const double margin = kCycleKneeDeg * M_PI / 180.0;
+  const double margin = DegToRad(kCycleKneeDeg);
   for (int side = 0; side < 2; ++side) {
     if (!in_.legs[side]) continue;
     const std::vector<std::array<double, 2>> before = s->leg[side];
@@ -720,7 +722,8 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
 
   // Smoothness priors (second differences), scaled to the frame rate.
   const double dt = 1.0 / in_.fps;
-  const double inv_mid = 1.0 / (o_.hip_accel_m_s2 * dt * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
+  const double inv_mid =
+      1.0 / (o_.hip_accel_m_s2 * dt * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / kLegPerUnitM));
   const double inv_ang = 1.0 / (o_.joint_accel_rad_s2 * dt * dt);
   for (int f = 1; f + 1 < n_; ++f) {
     problem.AddResidualBlock(new model::SecondDifferenceCost<kM>(
@@ -750,7 +753,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // linearly and without the loss 33.3). Everywhere 14-20 deg cost the side
   // views up to 4 mm.
   if (feet && o_.foot_angle_sigma_deg > 0) {
-    const double inv = 1.0 / (o_.foot_angle_sigma_deg * M_PI / 180.0);
+    const double inv = 1.0 / DegToRad(o_.foot_angle_sigma_deg);
     const ceres::LossFunction* foot_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(1.0));
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
@@ -772,7 +775,8 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     // Displacements over about 1/60 s (every frame up to 60 fps); measured on
     // the 120 fps SFU walk, 1/60 s costs 0.4 mm MPJPE against every frame, 1/15 s 1.8 mm.
     const int gap = std::max(1, static_cast<int>(std::lround(in_.fps / 60.0)));
-    const double inv_slip = 1.0 / (o_.stance_slip_m_s * dt * gap * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / 0.87));
+    const double inv_slip =
+        1.0 / (o_.stance_slip_m_s * dt * gap * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / kLegPerUnitM));
     const ceres::LossFunction* slip_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(1.0));
     for (int side = 0; side < 2; ++side) {
       if (s->stance[side].empty()) continue;
@@ -791,7 +795,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // the image, occluded) or seen edge-on takes its angles from one gait
   // cycle before and after, where it is well seen, instead of extrapolating.
   if (feet && s->period > 0 && o_.cycle_sigma_deg > 0) {
-    const double inv = 1.0 / (o_.cycle_sigma_deg * M_PI / 180.0);
+    const double inv = 1.0 / DegToRad(o_.cycle_sigma_deg);
     const int T = s->period;
     // Only runs of at least 0.2 s: shorter gaps the smoothness bridges, and
     // each link across a cycle widens the linear system.
@@ -858,7 +862,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // are seen nearly edge-on (from the front or the back) this keeps one thigh
   // from taking the mirror image of its swing.
   if (o_.thigh_sum_sigma_deg > 0 && in_.legs[0] && in_.legs[1]) {
-    const double inv = 1.0 / (o_.thigh_sum_sigma_deg * M_PI / 180.0);
+    const double inv = 1.0 / DegToRad(o_.thigh_sum_sigma_deg);
     for (int f = 0; f < n_; ++f) {
       const double edge_on = EdgeOnAt(*s, f, 0);
       if (edge_on <= 0) continue;
@@ -867,12 +871,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                                nullptr, s->leg[0][f].data(), s->leg[1][f].data());
     }
   }
-  const double inv_tilt = 1.0 / (stiff * o_.max_tilt_deg * M_PI / 180.0);
-  const double tilt_mean = o_.tilt_mean_deg * M_PI / 180.0;
-  const double inv_heading = 1.0 / (45.0 * M_PI / 180.0);
-  const double inv_yaw = 1.0 / (stiff * o_.leg_yaw_deg * M_PI / 180.0);
-  const double inv_pelvis = 1.0 / (stiff * o_.pelvis_yaw_deg * M_PI / 180.0);
-  const double inv_roll = 1.0 / (stiff * o_.pelvis_roll_deg * M_PI / 180.0);
+  const double inv_tilt = 1.0 / DegToRad(stiff * o_.max_tilt_deg);
+  const double tilt_mean = DegToRad(o_.tilt_mean_deg);
+  const double inv_heading = 1.0 / DegToRad(45.0);
+  const double inv_yaw = 1.0 / DegToRad(stiff * o_.leg_yaw_deg);
+  const double inv_pelvis = 1.0 / DegToRad(stiff * o_.pelvis_yaw_deg);
+  const double inv_roll = 1.0 / DegToRad(stiff * o_.pelvis_roll_deg);
   // Walking round a bend the body leans into it (the centripetal
   // acceleration over gravity), which tilts the inner leg in and the outer
   // one out: each window's lean from the previous stage's speed and turn.
@@ -900,9 +904,9 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // free in both stages (fixed at zero in stage 0 it let the gross pose
   // settle with the legs turned the wrong way: docs/benchmarks.md).
   if (o_.splay_deg > 0) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::SplayPrior, 2, kG>(
-                                 new model::SplayPrior{1.0 / (o_.splay_deg * M_PI / 180.0)}),
-                             nullptr, glob);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<model::SplayPrior, 2, kG>(new model::SplayPrior{1.0 / DegToRad(o_.splay_deg)}),
+        nullptr, glob);
   }
   // The legs' mean tilt: independent legs hold it to max_tilt_deg / sqrt(2);
   // this adds what holds it to stance_width_deg near its mean, with a Cauchy
@@ -913,7 +917,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // 3); without the loss (19.2) cmu_cgspeedmax_131_01, which crouches and
   // stands, went 118 -> 129 mm. Width 1.5 and 2.5 deg measured worse.
   if (o_.stance_width_deg * std::sqrt(2.0) < o_.max_tilt_deg && in_.legs[0] && in_.legs[1]) {
-    const double extra = 1.0 / std::pow(stiff * o_.stance_width_deg * M_PI / 180.0, 2) - 2.0 * inv_tilt * inv_tilt;
+    const double extra = 1.0 / std::pow(DegToRad(stiff * o_.stance_width_deg), 2) - 2.0 * inv_tilt * inv_tilt;
     const ceres::LossFunction* width_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(2.0));
     for (int k = 0; k < win_.count; ++k) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::StanceWidth, 1, kW>(
@@ -923,7 +927,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   }
   // Heading from the direction of travel, where the subject travels (init speed > 0.3 leg/s).
   if (o_.travel_heading_deg > 0) {
-    const double inv_travel = 1.0 / (o_.travel_heading_deg * M_PI / 180.0);
+    const double inv_travel = 1.0 / DegToRad(o_.travel_heading_deg);
     for (int k = 0; k < win_.count; ++k) {
       const int c = std::min(k * win_.step, n_ - 1);
       const int a = std::max(0, c - win_.step), b = std::min(n_ - 1, c + win_.step);
@@ -942,7 +946,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                              nullptr, s->mid[f].data());
   }
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ToeOutPrior, 2, kG>(
-                               new model::ToeOutPrior{7.0 * M_PI / 180.0, 1.0 / (10.0 * M_PI / 180.0)}),
+                               new model::ToeOutPrior{DegToRad(7.0), 1.0 / DegToRad(10.0)}),
                            nullptr, glob);
   // The pelvis width is barely observed (side on, the hips overlap) and
   // left loose (0.03 of the leg) the fit widened it by 10-35 %; held to the

@@ -5,12 +5,12 @@
 #include <cmath>
 
 #include "gaitlift/core/text.h"
+#include "gaitlift/core/units.h"
 #include "robust_solver.h"
 
 namespace gaitlift::reconstruct {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 // The search: this many rounds over the parameters, each step half the last.
 constexpr int kRounds = 3;
 // A focal length the cost holds no better than this (relative, 1 sigma) is
@@ -21,7 +21,7 @@ constexpr double kFocalDepthRatio = 1.4;
 // Frames a second the search solves at (the final solve uses them all).
 constexpr double kSearchFps = 15.0;
 
-double FocalFromFov(int width_px, double fov_deg) { return 0.5 * width_px / std::tan(0.5 * fov_deg * kDeg); }
+double FocalFromFov(int width_px, double fov_deg) { return 0.5 * width_px / std::tan(DegToRad(0.5 * fov_deg)); }
 
 }  // namespace
 
@@ -50,7 +50,7 @@ camera::CameraModel PinholeOverFloor::Make(const std::vector<double>& p) const {
   cam.cx_px = 0.5 * (width_ - 1);
   cam.cy_px = 0.5 * (height_ - 1);
   // Looking along +Z, tilted down by the pitch, then rolled about the optical axis.
-  const double pitch = p[kPitch] * kDeg, roll = p[kRoll] * kDeg;
+  const double pitch = DegToRad(p[kPitch]), roll = DegToRad(p[kRoll]);
   const Eigen::Vector3d z(0, -std::sin(pitch), std::cos(pitch));
   const Eigen::Vector3d y(0, -std::cos(pitch), -std::sin(pitch));
   const Eigen::Vector3d x = y.cross(z);
@@ -74,7 +74,7 @@ Status SelfCalibrationOptions::Validate() const {
 }
 
 std::string CameraEstimate::Summary() const {
-  const double fov = 2.0 * std::atan(0.5 * camera.image_width_px / focal_px) / kDeg;
+  const double fov = RadToDeg(2.0 * std::atan(0.5 * camera.image_width_px / focal_px));
   return "camera estimated from the walk: focal length " + FormatFixed(focal_px, 0) + " px" +
          (focal_determined ? " +- " + FormatFixed(focal_sigma_px, 0) : " (given or assumed, not from the walk)") +
          " (" + FormatFixed(fov, 1) + " deg wide), " + FormatFixed(height_m, 2) + " +- " + FormatFixed(height_sigma_m, 2) +

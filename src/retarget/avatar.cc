@@ -1,6 +1,7 @@
 // The default avatar skeleton, sized to the subject.
 #include <cmath>
 
+#include "gaitlift/core/anthropometry.h"
 #include "gaitlift/retarget/retargeter.h"
 
 namespace gaitlift::retarget {
@@ -65,21 +66,22 @@ Avatar MakeDefaultAvatar(const BodyDimensions& b, NamePreset preset) {
     a.skeleton.joints.push_back({prefix + name, parent, offset, end});
     return static_cast<int>(a.skeleton.joints.size()) - 1;
   };
-  // Proportions of the upper body relative to the leg (Winter 2009, Fig. 4.1,
-  // as fractions of height H with leg = 0.491 H).
-  const double H = leg / 0.491;
+  // The upper body in proportion to the leg (gaitlift/core/anthropometry.h).
+  namespace body = anthropometry;
+  const double H = leg / body::kLegPerHeight;
   a.hips = add(n.hips, -1, Eigen::Vector3d::Zero());
-  const int spine0 = add(n.spine[0], a.hips, {0, 0.06 * H, 0});
-  const int spine1 = add(n.spine[1], spine0, {0, 0.09 * H, 0});
-  const int spine2 = add(n.spine[2], spine1, {0, 0.09 * H, 0});
-  const int neck = add(n.neck, spine2, {0, 0.10 * H, 0});
-  add(n.head, neck, {0, 0.05 * H, 0}, {0, 0.13 * H, 0});
+  const int spine0 = add(n.spine[0], a.hips, {0, body::kPelvisToLowerSpinePerHeight * H, 0});
+  const int spine1 = add(n.spine[1], spine0, {0, body::kSpineSegmentPerHeight * H, 0});
+  const int spine2 = add(n.spine[2], spine1, {0, body::kSpineSegmentPerHeight * H, 0});
+  const int neck = add(n.neck, spine2, {0, body::kSpineToNeckPerHeight * H, 0});
+  add(n.head, neck, {0, body::kNeckToHeadPerHeight * H, 0}, {0, body::kHeadPerHeight * H, 0});
   for (int s = 0; s < 2; ++s) {
     const double x = s == 0 ? 1.0 : -1.0;
-    const int shoulder = add(n.shoulder[s], spine2, {x * 0.03 * H, 0.07 * H, 0});
-    a.arm[s] = add(n.arm[s], shoulder, {x * 0.10 * H, 0, 0});
-    const int fore = add(n.forearm[s], a.arm[s], {x * 0.186 * H, 0, 0});
-    add(n.hand[s], fore, {x * 0.146 * H, 0, 0}, {x * 0.108 * H, 0, 0});
+    const int shoulder =
+        add(n.shoulder[s], spine2, {x * body::kShoulderOutPerHeight * H, body::kShoulderUpPerHeight * H, 0});
+    a.arm[s] = add(n.arm[s], shoulder, {x * body::kClavicleToArmPerHeight * H, 0, 0});
+    const int fore = add(n.forearm[s], a.arm[s], {x * body::kUpperArmPerHeight * H, 0, 0});
+    add(n.hand[s], fore, {x * body::kForearmPerHeight * H, 0, 0}, {x * body::kHandPerHeight * H, 0, 0});
   }
   for (int s = 0; s < 2; ++s) {
     const double x = s == 0 ? 1.0 : -1.0;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "gaitlift/core/units.h"
+
 namespace gaitlift::retarget {
 namespace {
 
@@ -205,7 +207,7 @@ StatusOr<anim::AnimationClip> RetargetToAvatar(const JointTrajectories3d& t, con
       Eigen::Matrix3d local = Eigen::Matrix3d::Identity();
       for (int s = 0; s < 2; ++s) {
         if (static_cast<int>(j) != a.arm[s]) continue;
-        const double down = (s == 0 ? -1.0 : 1.0) * 80.0 * M_PI / 180.0;
+        const double down = DegToRad((s == 0 ? -1.0 : 1.0) * 80.0);
         const double swing = options.arm_swing ? -options.arm_swing_gain * hip_flexion[1 - s] : 0.0;
         local = (Eigen::AngleAxisd(swing, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(down, Eigen::Vector3d::UnitZ()))
                     .toRotationMatrix();

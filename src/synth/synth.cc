@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "gaitlift/core/units.h"
+
 namespace gaitlift::synth {
 namespace {
 
@@ -136,7 +138,7 @@ JointTrajectories3d SplayLegs(const JointTrajectories3d& truth, double deg) {
     for (Side side : {Side::kLeft, Side::kRight}) {
       const LegJoints lj = LegOf(side);
       // Outwards is a turn to the left for the left leg (about +Y), to the right for the right one.
-      const double angle = (side == Side::kLeft ? 1.0 : -1.0) * deg * M_PI / 180.0;
+      const double angle = DegToRad((side == Side::kLeft ? 1.0 : -1.0) * deg);
       const Eigen::Matrix3d turn = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
       const Eigen::Vector3d hip = truth.at(f, lj.hip);
       for (Joint j : {lj.knee, lj.ankle, lj.heel, lj.toe}) {
@@ -300,14 +302,14 @@ JointTrajectories3d LayOnPath(const JointTrajectories3d& recorded, const PathOpt
 camera::CameraModel PlaceCamera(const camera::CameraModel& intrinsics, const WalkGeometry& walk,
                                 const CameraPlacement& placement) {
   const Eigen::Vector3d view =
-      Eigen::AngleAxisd(placement.yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()) * walk.direction;
+      Eigen::AngleAxisd(DegToRad(placement.yaw_deg), Eigen::Vector3d::UnitY()) * walk.direction;
   Eigen::Vector3d eye = walk.middle_m - placement.distance_m * view;
   eye.y() = placement.camera_height_m;
   // Level axes, then the pitch about the camera's x axis (down for positive).
   const Eigen::Vector3d level_z = view.normalized();
   const Eigen::Vector3d level_y = -Eigen::Vector3d::UnitY();
   const Eigen::Vector3d x_cam = level_y.cross(level_z);
-  const double pitch = placement.pitch_deg * M_PI / 180.0;
+  const double pitch = DegToRad(placement.pitch_deg);
   const Eigen::Vector3d z_cam = std::cos(pitch) * level_z - std::sin(pitch) * Eigen::Vector3d::UnitY();
   const Eigen::Vector3d y_cam = z_cam.cross(x_cam);
   camera::CameraModel cam = intrinsics;

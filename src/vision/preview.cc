@@ -9,10 +9,10 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "opencv_quiet.h"
-
 #include "gaitlift/core/atomic_file.h"
 #include "gaitlift/core/text.h"
+#include "gaitlift/core/units.h"
+#include "opencv_quiet.h"
 
 namespace gaitlift::vision {
 namespace {
@@ -137,9 +137,8 @@ LegAngles ComputeLegAngles(const JointTrajectories3d& j) {
       const LegJoints lj = LegOf(static_cast<Side>(s));
       const Eigen::Vector3d thigh = j.at(f, lj.knee) - j.at(f, lj.hip), shank = j.at(f, lj.ankle) - j.at(f, lj.knee);
       if (!thigh.allFinite() || !shank.allFinite() || thigh.norm() < 1e-9 || shank.norm() < 1e-9) continue;
-      a.hip_flexion_deg[s][f] = std::atan2(thigh.dot(fwd), -thigh.dot(up)) * 180.0 / M_PI;
-      a.knee_flexion_deg[s][f] =
-          std::acos(std::clamp(thigh.normalized().dot(shank.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+      a.hip_flexion_deg[s][f] = RadToDeg(std::atan2(thigh.dot(fwd), -thigh.dot(up)));
+      a.knee_flexion_deg[s][f] = RadToDeg(std::acos(std::clamp(thigh.normalized().dot(shank.normalized()), -1.0, 1.0)));
     }
   }
   return a;

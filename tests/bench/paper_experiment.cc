@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <random>
 
+#include "gaitlift/core/units.h"
 #include "gaitlift/reconstruct/paper_ga.h"
 
 using gaitlift::reconstruct::GaOptions;
@@ -34,7 +35,7 @@ std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> Links() {
   const Eigen::Vector3d p = l[0].first + Eigen::Vector3d(0.3, -0.2, 0);
   const Eigen::Vector3d p_on = p - ((p.dot(n) - 6.0) / n.squaredNorm()) * n;
   for (double deg : {25.0, -40.0}) {
-    const Eigen::Vector3d d = Eigen::AngleAxisd(deg * M_PI / 180, n.normalized()) * (l[0].second - l[0].first);
+    const Eigen::Vector3d d = Eigen::AngleAxisd(gaitlift::DegToRad(deg), n.normalized()) * (l[0].second - l[0].first);
     l.push_back({p_on, p_on + d.normalized() * std::sqrt(3.0)});
   }
   return l;

@@ -31,7 +31,7 @@ enum class SolverKind { kRobust, kGa };
 struct LegReconstructorOptions {
   SolverKind solver = SolverKind::kRobust;
   // Limb lengths in metres. Both or neither; given --height they come from
-  // Winter's segment ratios (thigh 0.245 H, shank 0.246 H).
+  // Winter's segment ratios (thigh 0.245 H, shank 0.246 H: gaitlift/core/anthropometry.h).
   std::optional<double> thigh_m, shank_m;
   std::optional<double> height_m;
   bool normalise = false;            // Output leg length 1 instead of metres.

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "gaitlift/core/units.h"
 #include "gaitlift/reconstruct/metrics.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
@@ -169,7 +170,7 @@ double KneeFlexionDeg(const JointTrajectories3d& t, size_t f, Side side) {
   const Eigen::Vector3d fwd = PelvisLeft(t, f).cross(Eigen::Vector3d::UnitY());
   auto angle = [&](const Eigen::Vector3d& v) { return std::atan2(v.dot(fwd), -v.y()); };
   const double thigh = angle(t.at(f, lj.knee) - t.at(f, lj.hip)), shank = angle(t.at(f, lj.ankle) - t.at(f, lj.knee));
-  return std::remainder(thigh - shank, 2 * M_PI) * 180 / M_PI;
+  return RadToDeg(std::remainder(thigh - shank, 2 * M_PI));
 }
 
 // The walk turns left and ends walking away from the camera: seen from
@@ -203,7 +204,7 @@ TEST(RobustSolver, WalkingAwayFromTheCameraKeepsKneesBendingBackwards) {
 double FootToShankDeg(const JointTrajectories3d& t, size_t f, Side side) {
   const LegJoints lj = LegOf(side);
   const Eigen::Vector3d shank = t.at(f, lj.ankle) - t.at(f, lj.knee), foot = t.at(f, lj.toe) - t.at(f, lj.ankle);
-  return std::acos(std::clamp(shank.normalized().dot(foot.normalized()), -1.0, 1.0)) * 180 / M_PI;
+  return RadToDeg(std::acos(std::clamp(shank.normalized().dot(foot.normalized()), -1.0, 1.0)));
 }
 
 // Walking away, a foot seen edge-on can take its mirror image about the view

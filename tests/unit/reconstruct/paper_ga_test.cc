@@ -8,6 +8,8 @@
 
 #include <Eigen/Geometry>
 
+#include "gaitlift/core/units.h"
+
 namespace gaitlift::reconstruct {
 namespace {
 
@@ -32,7 +34,7 @@ std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> PaperLinks() {
   for (double deg : {25.0, -40.0}) {
     const Eigen::Vector3d p = links[0].first + Eigen::Vector3d(0.3, -0.2, -0.05).cwiseProduct(Eigen::Vector3d(1, 1, 0)) ;
     const Eigen::Vector3d p_on = p - ((p.dot(n) - 6.0) / n.squaredNorm()) * n;
-    const Eigen::Vector3d d = Eigen::AngleAxisd(deg * M_PI / 180, axis) * (links[0].second - links[0].first);
+    const Eigen::Vector3d d = Eigen::AngleAxisd(DegToRad(deg), axis) * (links[0].second - links[0].first);
     links.push_back({p_on, p_on + d.normalized() * std::sqrt(3.0)});
   }
   return links;

@@ -2,15 +2,16 @@
 // an independent projection (OpenCV's projectPoints).
 #include "gaitlift/synth/synth.h"
 
+#include <assimp/scene.h>
 #include <gtest/gtest.h>
 
 #include <assimp/Importer.hpp>
-#include <assimp/scene.h>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <opencv2/calib3d.hpp>
 
+#include "gaitlift/core/units.h"
 #include "gaitlift/io/tracks_csv.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "test_data.h"
@@ -340,10 +341,12 @@ TEST(SynthPath, HipWidthAndSplayKeepTheLimbs) {
     return std::atan2(v.x(), v.z());
   };
   const size_t f = walk.num_frames() / 2;
-  EXPECT_NEAR(std::remainder(yaw(t, f, Joint::kLHip, Joint::kLAnkle) - yaw(walk, f, Joint::kLHip, Joint::kLAnkle), 2 * M_PI),
-              15 * M_PI / 180, 1e-9);
-  EXPECT_NEAR(std::remainder(yaw(t, f, Joint::kRHip, Joint::kRAnkle) - yaw(walk, f, Joint::kRHip, Joint::kRAnkle), 2 * M_PI),
-              -15 * M_PI / 180, 1e-9);
+  EXPECT_NEAR(
+      std::remainder(yaw(t, f, Joint::kLHip, Joint::kLAnkle) - yaw(walk, f, Joint::kLHip, Joint::kLAnkle), 2 * M_PI),
+      DegToRad(15), 1e-9);
+  EXPECT_NEAR(
+      std::remainder(yaw(t, f, Joint::kRHip, Joint::kRAnkle) - yaw(walk, f, Joint::kRHip, Joint::kRAnkle), 2 * M_PI),
+      -DegToRad(15), 1e-9);
 }
 
 TEST(SynthPath, PitchedCameraLooksDownFromItsHeight) {
@@ -354,7 +357,7 @@ TEST(SynthPath, PitchedCameraLooksDownFromItsHeight) {
   const camera::CameraModel cam = PlaceCamera(camera::PaperCamera(), walk, place);
   EXPECT_NEAR(cam.CentreInWorld().y(), 1.8, 1e-12);
   const Eigen::Vector3d axis = cam.cam_from_world_rotation.row(2).transpose();
-  EXPECT_NEAR(axis.y(), -std::sin(12 * M_PI / 180), 1e-12);
+  EXPECT_NEAR(axis.y(), -std::sin(DegToRad(12)), 1e-12);
   EXPECT_NEAR((cam.cam_from_world_rotation * cam.cam_from_world_rotation.transpose() - Eigen::Matrix3d::Identity()).norm(), 0,
               1e-12);
   EXPECT_NEAR(cam.cam_from_world_rotation.determinant(), 1, 1e-12);

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 
+#include "gaitlift/core/units.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
 #include "gaitlift/vision/calibration.h"
@@ -85,7 +86,7 @@ TEST(Calibration, FloorViewGivesTheCameraPoseWithYUp) {
   cam.distortion = {-0.1, 0.02, 0, 0, 0};
   cam.has_extrinsics = true;
   // World: Y up; the camera looks along +Z world, tilted down.
-  const double tilt = 35 * M_PI / 180;
+  const double tilt = DegToRad(35);
   Eigen::Matrix3d look;  // Camera axes (x right, y down, z forward) in world.
   const Eigen::Vector3d z(0, -std::sin(tilt), std::cos(tilt)), x(1, 0, 0);
   const Eigen::Vector3d y = z.cross(x);
