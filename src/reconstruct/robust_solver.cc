@@ -173,6 +173,46 @@ class RobustSolver {
   std::vector<double> Leans(const State& s) const;
   // Stage 0: the gross pose with the feet left out and stiff priors; stage 1: everything.
   double BuildAndSolve(State* s, ReconstructionReport* report, int stage, int max_iterations = 0);
+  // One build of the problem: what its residual families share.
+  struct Build {
+    LeastSquaresProblem* problem;
+    State* s;
+    int stage;
+    bool feet;               // Stage 1: the feet's angles and the priors that need the previous stage.
+    double stiff;            // The plane priors' sigmas are scaled by this (0.3 in stage 0).
+    bool use_toe, use_heel;  // Toe / heel angles in the problem (stage 1, where tracked).
+  };
+  // The residual families, added in this order (the order fixes the problem's
+  // layout, so the result; the contract of each is stated at its code):
+  // the tracked points through the camera (returns the points seen),
+  size_t AddObservations(const Build& b) const;
+  // the second differences of every per-frame block, scaled to the frame rate,
+  void AddSmoothness(const Build& b) const;
+  // a foot seen edge-on near its median angle to the shank,
+  void AddFootToShank(const Build& b) const;
+  // stance ankles kept still,
+  void AddStanceSlip(const Build& b) const;
+  // legs partly seen or seen edge-on repeating their angles one gait cycle away,
+  void AddGaitCycle(const Build& b) const;
+  // the thighs' angles summing to their median where seen edge-on,
+  void AddThighSum(const Build& b) const;
+  // each window's leg planes (tilt, yaw, lean into a turn) and heading and floor changes,
+  void AddLegPlanePriors(const Build& b) const;
+  // the treadmill belt's velocity, when walking in place (returns whether added),
+  bool AddBeltPrior(const Build& b) const;
+  // each leg's splay about the pelvis heading,
+  void AddSplayPrior(const Build& b) const;
+  // the two legs' mean tilt (the stance width),
+  void AddStanceWidth(const Build& b) const;
+  // the heading following the hips' travel,
+  void AddTravelHeading(const Build& b) const;
+  // the pelvis's yaw and roll, the toes' turn out, the pelvis width,
+  void AddPelvisPriors(const Build& b) const;
+  // with extrinsics, the stance ankles on the floor and the floor's level (returns whether added);
+  bool AddFloor(const Build& b) const;
+  // then what is known or unused is held fixed, and the blocks get their elimination keys.
+  void FixWhatIsKnown(const Build& b, bool floor, bool belt) const;
+  void SetOrder(const Build& b) const;
   void InitialiseFeet(State* s) const;
   // Marks the stance ankles of the current estimate: the lower ankle of a
   // frame (and both in double support), kept where it lasts >= 3 frames.
@@ -675,18 +715,16 @@ double RobustSolver::MeanKneeFlexion(const State& s) const {
   return count ? sum / count : 0.0;
 }
 
-double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int stage, int max_iterations) {
-  const bool feet = stage > 0;
-  const double stiff = stage > 0 ? 1.0 : 0.3;
-  LeastSquaresProblem problem;
+size_t RobustSolver::AddObservations(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  double* glob = b.s->glob.data();
+  const auto use_toe = b.use_toe;
+  const auto use_heel = b.use_heel;
   const double inv_px = 1.0 / o_.noise_px;
   const double cauchy_c = o_.robust_loss_px / o_.noise_px;
-  double* glob = s->glob.data();
+  const bool use_feet = b.use_toe || b.use_heel;
   size_t observations = 0;
-  // Toe and heel angles enter only where the input has the point; a foot
-  // point the input lacks keeps its block out of the problem.
-  const bool use_toe = feet && in_.toe, use_heel = feet && in_.heel, use_feet = use_toe || use_heel;
-
   for (int f = 0; f < n_; ++f) {
     const int ka = win_.Index(f), kb = win_.Next(f);
     double* wa = s->win[ka].data();
@@ -718,8 +756,13 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
       }
     }
   }
-  report->observations = observations;
+  return observations;
+}
 
+void RobustSolver::AddSmoothness(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  const auto feet = b.feet;
   // Smoothness priors (second differences), scaled to the frame rate.
   const double dt = 1.0 / in_.fps;
   const double inv_mid =
@@ -742,6 +785,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
       }
     }
   }
+}
+
+void RobustSolver::AddFootToShank(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  const auto feet = b.feet;
   // Seen nearly edge-on, a foot can take its mirror image about the view ray
   // (the toe 0.1-0.25 m off where the leg walks away); it keeps near its
   // median angle to the shank there (the clips' angles have SD 7-13 deg).
@@ -769,6 +818,14 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
       }
     }
   }
+}
+
+void RobustSolver::AddStanceSlip(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  double* glob = b.s->glob.data();
+  const auto feet = b.feet;
+  const double dt = 1.0 / in_.fps;
   // Stance ankles stay put (found from the previous stage); Cauchy, so a
   // wrong stance label costs little.
   if (feet && o_.stance_slip_m_s > 0) {
@@ -791,6 +848,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
       }
     }
   }
+}
+
+void RobustSolver::AddGaitCycle(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  const auto feet = b.feet;
   // Walking repeats: a leg that is partly out of view (entering or leaving
   // the image, occluded) or seen edge-on takes its angles from one gait
   // cycle before and after, where it is well seen, instead of extrapolating.
@@ -858,6 +921,11 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
       }
     }
   }
+}
+
+void RobustSolver::AddThighSum(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
   // The thighs swing in antiphase about the pelvis's posture; where the legs
   // are seen nearly edge-on (from the front or the back) this keeps one thigh
   // from taking the mirror image of its swing.
@@ -871,12 +939,18 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                                nullptr, s->leg[0][f].data(), s->leg[1][f].data());
     }
   }
+}
+
+void RobustSolver::AddLegPlanePriors(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  double* glob = b.s->glob.data();
+  const auto stiff = b.stiff;
+  const auto stage = b.stage;
   const double inv_tilt = 1.0 / DegToRad(stiff * o_.max_tilt_deg);
   const double tilt_mean = DegToRad(o_.tilt_mean_deg);
   const double inv_heading = 1.0 / DegToRad(45.0);
   const double inv_yaw = 1.0 / DegToRad(stiff * o_.leg_yaw_deg);
-  const double inv_pelvis = 1.0 / DegToRad(stiff * o_.pelvis_yaw_deg);
-  const double inv_roll = 1.0 / DegToRad(stiff * o_.pelvis_roll_deg);
   // Walking round a bend the body leans into it (the centripetal
   // acceleration over gravity), which tilts the inner leg in and the outer
   // one out: each window's lean from the previous stage's speed and turn.
@@ -890,6 +964,13 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                                                         lean[k]}),
                              nullptr, s->win[k - 1].data(), s->win[k].data(), glob);
   }
+}
+
+bool RobustSolver::AddBeltPrior(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  double* glob = b.s->glob.data();
+  const auto feet = b.feet;
   // The ground under the stance feet: still, unless the hips stay in place
   // while the legs walk (a treadmill), when the belt's velocity is found
   // (1 m/s 1 sigma about still). Free for any walk it let a solve with the
@@ -900,6 +981,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::BeltPrior, 2, kG>(new model::BeltPrior{1.0}),
                              nullptr, glob);
   }
+  return belt;
+}
+
+void RobustSolver::AddSplayPrior(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  double* glob = b.s->glob.data();
   // The legs' splay: the windows' leg yaws keep near each leg's own mean,
   // free in both stages (fixed at zero in stage 0 it let the gross pose
   // settle with the legs turned the wrong way: docs/benchmarks.md).
@@ -908,6 +995,14 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
         new ceres::AutoDiffCostFunction<model::SplayPrior, 2, kG>(new model::SplayPrior{1.0 / DegToRad(o_.splay_deg)}),
         nullptr, glob);
   }
+}
+
+void RobustSolver::AddStanceWidth(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  const auto stiff = b.stiff;
+  const double inv_tilt = 1.0 / DegToRad(b.stiff * o_.max_tilt_deg);
+  const double tilt_mean = DegToRad(o_.tilt_mean_deg);
   // The legs' mean tilt: independent legs hold it to max_tilt_deg / sqrt(2);
   // this adds what holds it to stance_width_deg near its mean, with a Cauchy
   // loss (at 2 sigma of what it adds) so that a wide stance escapes it. Measured at 1 px on
@@ -925,6 +1020,11 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                                width_loss, s->win[k].data());
     }
   }
+}
+
+void RobustSolver::AddTravelHeading(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
   // Heading from the direction of travel, where the subject travels (init speed > 0.3 leg/s).
   if (o_.travel_heading_deg > 0) {
     const double inv_travel = 1.0 / DegToRad(o_.travel_heading_deg);
@@ -939,6 +1039,14 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                                nullptr, s->mid[a].data(), s->mid[b].data(), s->win[k].data());
     }
   }
+}
+
+void RobustSolver::AddPelvisPriors(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  double* glob = b.s->glob.data();
+  const double inv_pelvis = 1.0 / DegToRad(b.stiff * o_.pelvis_yaw_deg);
+  const double inv_roll = 1.0 / DegToRad(b.stiff * o_.pelvis_roll_deg);
   for (int f = 0; f < n_; ++f) {
     problem.AddResidualBlock(new model::ZeroPriorCost(model::ZeroPrior{model::kPelvisYaw, inv_pelvis}),
                              nullptr, s->mid[f].data());
@@ -955,6 +1063,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::PelvisPrior, 1, kG>(
                                new model::PelvisPrior{kHalfPelvisPerLeg, 1.0 / 0.005}),
                            nullptr, glob);
+}
+
+bool RobustSolver::AddFloor(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  double* glob = b.s->glob.data();
   const bool floor = in_.world_from_extrinsics && in_.legs[0] && in_.legs[1];
   if (floor) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleHeightPrior, 1, kG>(
@@ -982,6 +1096,17 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                                s->win[ka].data(), s->win[kb].data(), glob);
     }
   }
+  return floor;
+}
+
+void RobustSolver::FixWhatIsKnown(const Build& b, bool floor, bool belt) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  double* glob = b.s->glob.data();
+  const auto feet = b.feet;
+  const auto use_toe = b.use_toe;
+  const auto use_heel = b.use_heel;
+  const bool use_feet = b.use_toe || b.use_heel;
   // Globals: what is known stays fixed.
   std::vector<int> fixed;
   if (known_lengths_) {
@@ -1022,7 +1147,11 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
       if (problem.HasParameterBlock(s->leg[side][f].data())) problem.SetParameterBlockConstant(s->leg[side][f].data());
     }
   }
+}
 
+void RobustSolver::SetOrder(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
   // Frames in time order, each heading window after the last frame it
   // spans, the globals last: J'J is then banded.
   for (int f = 0; f < n_; ++f) {
@@ -1033,6 +1162,29 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
     }
   }
   for (int k = 0; k < win_.count; ++k) problem.SetOrderingKey(s->win[k].data(), (k + 1) * win_.step - 0.5);
+}
+
+double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int stage, int max_iterations) {
+  LeastSquaresProblem problem;
+  const bool feet = stage > 0;
+  // Toe and heel angles enter only where the input has the point; a foot
+  // point the input lacks keeps its block out of the problem.
+  const Build b{&problem, s, stage, feet, /*stiff=*/stage > 0 ? 1.0 : 0.3, feet && in_.toe, feet && in_.heel};
+  report->observations = AddObservations(b);
+  AddSmoothness(b);
+  AddFootToShank(b);
+  AddStanceSlip(b);
+  AddGaitCycle(b);
+  AddThighSum(b);
+  AddLegPlanePriors(b);
+  const bool belt = AddBeltPrior(b);
+  AddSplayPrior(b);
+  AddStanceWidth(b);
+  AddTravelHeading(b);
+  AddPelvisPriors(b);
+  const bool floor = AddFloor(b);
+  FixWhatIsKnown(b, floor, belt);
+  SetOrder(b);
   LeastSquaresProblem::Options so;
   so.minimiser = o_.ceres_minimiser ? LeastSquaresProblem::Minimiser::kCeres : LeastSquaresProblem::Minimiser::kOwn;
   // Dogleg, measured against Levenberg-Marquardt on the six walking clips (1 px with synth seeds 1, 2, 3,
