@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "gaitlift/core/units.h"
+#include "knee_hinge.h"
 
 namespace gaitlift::retarget {
 namespace {
@@ -169,11 +170,7 @@ StatusOr<anim::AnimationClip> RetargetToAvatar(const JointTrajectories3d& t, con
     for (int s = 0; s < 2; ++s) {
       const LegJoints lj = LegOf(static_cast<Side>(s));
       const Eigen::Vector3d hip = t.at(f, lj.hip), knee = t.at(f, lj.knee), ankle = t.at(f, lj.ankle);
-      Eigen::Vector3d hinge = (knee - hip).cross(ankle - knee);
-      // A straight leg has no hinge of its own: the pelvis's left axis.
-      if (hinge.norm() < 1e-4 * (knee - hip).norm() * (ankle - knee).norm()) hinge = x;
-      if (hinge.dot(x) < 0) hinge = -hinge;
-      hinge.normalize();
+      const Eigen::Vector3d hinge = KneeHinge(hip, knee, ankle, x);
       const Eigen::Matrix3d thigh = AimDown(knee - hip, hinge);
       const Eigen::Matrix3d shank = AimDown(ankle - knee, hinge);
       Eigen::Matrix3d foot;

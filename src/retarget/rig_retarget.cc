@@ -3,6 +3,7 @@
 #include <map>
 
 #include "gaitlift/retarget/retargeter.h"
+#include "knee_hinge.h"
 
 namespace gaitlift::retarget {
 namespace {
@@ -364,9 +365,7 @@ StatusOr<anim::AnimationClip> RetargetToRig(const JointTrajectories3d& t, const 
     for (int s = 0; s < 2; ++s) {
       const LegJoints lj = LegOf(static_cast<Side>(s));
       const Eigen::Vector3d hip = t.at(f, lj.hip), knee = t.at(f, lj.knee), ankle = t.at(f, lj.ankle);
-      Eigen::Vector3d hinge = (knee - hip).cross(ankle - knee);
-      if (hinge.norm() < 1e-6 * (knee - hip).norm() * (ankle - knee).norm()) hinge = x;
-      if (hinge.dot(x) < 0) hinge = -hinge;
+      const Eigen::Vector3d hinge = KneeHinge(hip, knee, ankle, x);
       const Eigen::Vector3d& hip_w = hips_w[f][s];
       const Eigen::Vector3d reach = targets[f][s] - hip_w;
       const Eigen::Vector3d u = reach.normalized();
