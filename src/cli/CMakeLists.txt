@@ -1,5 +1,5 @@
 gaitlift_add_library(NAME gaitlift_cli
-  SRCS commands.cc batch_command.cc synth_command.cc eval_command.cc reconstruct_command.cc solve_options.cc convert_command.cc export_options.cc diff_command.cc import_command.cc vision_commands.cc vision_loader.cc
+  SRCS commands.cc batch_command.cc synth_command.cc eval_command.cc reconstruct_command.cc solve_options.cc convert_command.cc retarget_command.cc export_options.cc diff_command.cc import_command.cc vision_commands.cc vision_loader.cc
   PUBLIC_LINK_LIBS gaitlift::core
   PRIVATE_LINK_LIBS gaitlift::io gaitlift::anim gaitlift::camera gaitlift::reconstruct gaitlift::synth gaitlift::export_bvh gaitlift::export_gltf gaitlift::export_diff gaitlift::retarget
                     CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
