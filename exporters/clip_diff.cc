@@ -6,8 +6,8 @@
 #include "gaitlift/anim/rotation.h"
 #include "gaitlift/core/text.h"
 #include "gaitlift/core/units.h"
-#include "gaitlift/exporters/bvh_document.h"
 #include "gaitlift/exporters/gltf_exporter.h"
+#include "gaitlift/io/bvh_document.h"
 
 namespace gaitlift::exporters {
 namespace {
@@ -33,21 +33,21 @@ struct Flat {
   std::vector<std::vector<Eigen::Quaterniond>> quat;       // glTF only
   std::vector<std::vector<Eigen::Vector3d>> world;         // [frame][joint]
   // BVH raw channels for naming the offending channel.
-  const bvh::Document* bvh = nullptr;
+  const io::bvh::Document* bvh = nullptr;
   // Position channels: [frame][joint] (translation of the root for glTF).
   std::vector<std::vector<Eigen::Vector3d>> pos;
   std::vector<bool> has_pos;
 };
 
-Flat FromBvh(const bvh::Document& d) {
+Flat FromBvh(const io::bvh::Document& d) {
   Flat f;
   f.bvh = &d;
-  for (const bvh::Joint& j : d.joints) {
+  for (const io::bvh::Joint& j : d.joints) {
     f.names.push_back(j.name);
     f.parents.push_back(j.parent);
     f.offsets.push_back(j.offset);
     bool p = false;
-    for (bvh::Channel c : j.channels) p = p || !bvh::IsRotation(c);
+    for (io::bvh::Channel c : j.channels) p = p || !io::bvh::IsRotation(c);
     f.has_pos.push_back(p);
   }
   f.frames = d.num_frames;
@@ -57,17 +57,18 @@ Flat FromBvh(const bvh::Document& d) {
     std::vector<Eigen::Matrix3d> r;
     std::vector<Eigen::Vector3d> pos;
     for (size_t j = 0; j < d.joints.size(); ++j) {
-      r.push_back(bvh::ChannelRotation(d, static_cast<int>(j), fr));
+      r.push_back(io::bvh::ChannelRotation(d, static_cast<int>(j), fr));
       Eigen::Vector3d p = Eigen::Vector3d::Zero();
       for (size_t k = 0; k < d.joints[j].channels.size(); ++k) {
-        const bvh::Channel c = d.joints[j].channels[k];
-        if (!bvh::IsRotation(c)) p[static_cast<int>(c)] = d.value(fr, d.joints[j].first_channel + static_cast<int>(k));
+        const io::bvh::Channel c = d.joints[j].channels[k];
+        if (!io::bvh::IsRotation(c))
+          p[static_cast<int>(c)] = d.value(fr, d.joints[j].first_channel + static_cast<int>(k));
       }
       pos.push_back(p);
     }
     f.rot.push_back(r);
     f.pos.push_back(pos);
-    bvh::GlobalTransforms(d, fr, bvh::PositionReading::kAddToOffset, &w);
+    io::bvh::GlobalTransforms(d, fr, io::bvh::PositionReading::kAddToOffset, &w);
     std::vector<Eigen::Vector3d> wp;
     for (const auto& t : w) wp.push_back(t.translation());
     f.world.push_back(wp);
@@ -102,10 +103,10 @@ Flat FromGltf(const GltfClip& g) {
   return f;
 }
 
-StatusOr<Flat> Load(const std::string& path, Kind kind, std::unique_ptr<bvh::Document>* keep) {
+StatusOr<Flat> Load(const std::string& path, Kind kind, std::unique_ptr<io::bvh::Document>* keep) {
   if (kind == Kind::kBvh) {
-    GAITLIFT_ASSIGN_OR_RETURN(bvh::Document d, bvh::ReadBvh(path));
-    *keep = std::make_unique<bvh::Document>(std::move(d));
+    GAITLIFT_ASSIGN_OR_RETURN(io::bvh::Document d, io::bvh::ReadBvh(path));
+    *keep = std::make_unique<io::bvh::Document>(std::move(d));
     return FromBvh(**keep);
   }
   GAITLIFT_ASSIGN_OR_RETURN(GltfClip g, ReadGltfClip(path));
@@ -130,12 +131,12 @@ KeyDifference NameRotation(const Flat& a, const Flat& b, long long f, size_t j, 
     double worst = -1;
     const auto& ch = a.bvh->joints[j].channels;
     for (size_t c = 0; c < ch.size(); ++c) {
-      if (!bvh::IsRotation(ch[c])) continue;
+      if (!io::bvh::IsRotation(ch[c])) continue;
       const double va = a.bvh->value(f, a.bvh->joints[j].first_channel + static_cast<int>(c));
       const double vb = b.bvh->value(f, b.bvh->joints[j].first_channel + static_cast<int>(c));
       if (std::abs(va - vb) > worst) {
         worst = std::abs(va - vb);
-        k.channel = bvh::ChannelName(ch[c]);
+        k.channel = io::bvh::ChannelName(ch[c]);
         k.a = va;
         k.b = vb;
       }
@@ -152,7 +153,7 @@ StatusOr<DiffResult> DiffClips(const std::string& pa, const std::string& pb, con
   if (ka == Kind::kUnknown) return InvalidArgument(pa + ": expected a .bvh, .glb or .gltf file");
   if (kb == Kind::kUnknown) return InvalidArgument(pb + ": expected a .bvh, .glb or .gltf file");
   if (ka != kb) return InvalidArgument(pa + " and " + pb + ": compare BVH with BVH and glTF with glTF");
-  std::unique_ptr<bvh::Document> keep_a, keep_b;
+  std::unique_ptr<io::bvh::Document> keep_a, keep_b;
   GAITLIFT_ASSIGN_OR_RETURN(Flat a, Load(pa, ka, &keep_a));
   GAITLIFT_ASSIGN_OR_RETURN(Flat b, Load(pb, kb, &keep_b));
   DiffResult r;

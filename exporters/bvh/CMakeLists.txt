@@ -1,3 +1,3 @@
 gaitlift_add_library(NAME gaitlift_export_bvh
-  SRCS bvh_reader.cc bvh_kinematics.cc bvh_writer.cc
+  SRCS bvh_writer.cc
   PUBLIC_LINK_LIBS gaitlift::core gaitlift::anim Eigen3::Eigen)

@@ -3,14 +3,14 @@
 #include <ostream>
 
 #include "command_registry.h"
-#include "solve_options.h"
 #include "gaitlift/camera/camera_model.h"
 #include "gaitlift/core/atomic_file.h"
 #include "gaitlift/core/text.h"
-#include "gaitlift/exporters/bvh_document.h"
+#include "gaitlift/io/bvh_document.h"
 #include "gaitlift/io/tracks_csv.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
+#include "solve_options.h"
 #include "vision_plugin.h"
 
 namespace gaitlift::cli {
@@ -54,7 +54,7 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
     else return InvalidArgument("--units: '" + a.units + "' is not m, cm, inch, cmu or a number of metres per unit");
   }
   GAITLIFT_ASSIGN_OR_RETURN(camera::CameraModel cam, LoadCamera(a.camera, a.camera_name));
-  GAITLIFT_ASSIGN_OR_RETURN(bvh::Document doc, bvh::ReadBvh(a.mocap));
+  GAITLIFT_ASSIGN_OR_RETURN(io::bvh::Document doc, io::bvh::ReadBvh(a.mocap));
   synth::MocapReport mocap_report;
   auto recorded = synth::MocapToJoints(doc, mo, &mocap_report);
   if (!recorded.ok()) return recorded.status().WithPrefix(a.mocap);

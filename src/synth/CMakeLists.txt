@@ -1,3 +1,3 @@
 gaitlift_add_library(NAME gaitlift_synth
   SRCS mocap_joints.cc synth.cc
-  PUBLIC_LINK_LIBS gaitlift::core gaitlift::camera gaitlift::export_bvh)
+  PUBLIC_LINK_LIBS gaitlift::core gaitlift::camera gaitlift::io)

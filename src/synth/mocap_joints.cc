@@ -9,7 +9,7 @@
 namespace gaitlift::synth {
 namespace {
 
-using bvh::PositionReading;
+using io::bvh::PositionReading;
 
 // Joint names of the common rigs, per role, left side; the right side is
 // made by swapping the side marks.
@@ -49,7 +49,7 @@ std::string StripPrefix(const std::string& name) {
   return colon == std::string::npos ? name : name.substr(colon + 1);
 }
 
-int FindRole(const bvh::Document& doc, const std::vector<std::string>& left_names, bool right) {
+int FindRole(const io::bvh::Document& doc, const std::vector<std::string>& left_names, bool right) {
   for (const std::string& l : left_names) {
     const std::string want = right ? ToRight(l) : l;
     for (size_t i = 0; i < doc.joints.size(); ++i) {
@@ -59,7 +59,7 @@ int FindRole(const bvh::Document& doc, const std::vector<std::string>& left_name
   return -1;
 }
 
-bool IsAncestor(const bvh::Document& doc, int ancestor, int j) {
+bool IsAncestor(const io::bvh::Document& doc, int ancestor, int j) {
   for (int p = doc.joints[j].parent; p >= 0; p = doc.joints[p].parent) {
     if (p == ancestor) return true;
   }
@@ -81,12 +81,12 @@ struct RawLegs {
   std::vector<std::array<std::array<Eigen::Vector3d, 4>, 2>> p;
 };
 
-RawLegs EvaluateLegs(const bvh::Document& doc, const std::array<MocapLeg, 2>& legs, PositionReading reading) {
+RawLegs EvaluateLegs(const io::bvh::Document& doc, const std::array<MocapLeg, 2>& legs, PositionReading reading) {
   RawLegs raw;
   raw.p.resize(static_cast<size_t>(doc.num_frames));
   std::vector<Eigen::Isometry3d> world;
   for (long long f = 0; f < doc.num_frames; ++f) {
-    bvh::GlobalTransforms(doc, f, reading, &world);
+    io::bvh::GlobalTransforms(doc, f, reading, &world);
     for (int s = 0; s < 2; ++s) {
       const int idx[4] = {legs[s].hip, legs[s].knee, legs[s].ankle, legs[s].toe};
       for (int k = 0; k < 4; ++k) {
@@ -98,14 +98,14 @@ RawLegs EvaluateLegs(const bvh::Document& doc, const std::array<MocapLeg, 2>& le
 }
 
 // Rest length of the chain from `from` down to `to` (sum of offsets).
-double RestChainLength(const bvh::Document& doc, int from, int to) {
+double RestChainLength(const io::bvh::Document& doc, int from, int to) {
   double len = 0.0;
   for (int j = to; j >= 0 && j != from; j = doc.joints[j].parent) len += doc.joints[j].offset.norm();
   return len;
 }
 
 // Relative mismatch between FK bone lengths and rest lengths (median over frames).
-double BoneLengthMismatch(const bvh::Document& doc, const std::array<MocapLeg, 2>& legs, const RawLegs& raw) {
+double BoneLengthMismatch(const io::bvh::Document& doc, const std::array<MocapLeg, 2>& legs, const RawLegs& raw) {
   double worst = 0.0;
   for (int s = 0; s < 2; ++s) {
     const double rest[2] = {RestChainLength(doc, legs[s].hip, legs[s].knee),
@@ -146,7 +146,7 @@ constexpr UnitChoice kUnits[] = {{1.0, "metres"},
 
 }  // namespace
 
-StatusOr<std::array<MocapLeg, 2>> FindMocapLegs(const bvh::Document& doc) {
+StatusOr<std::array<MocapLeg, 2>> FindMocapLegs(const io::bvh::Document& doc) {
   std::array<MocapLeg, 2> legs;
   for (int s = 0; s < 2; ++s) {
     const bool right = s == 1;
@@ -171,7 +171,7 @@ StatusOr<std::array<MocapLeg, 2>> FindMocapLegs(const bvh::Document& doc) {
   return legs;
 }
 
-StatusOr<JointTrajectories3d> MocapToJoints(const bvh::Document& doc, const MocapOptions& options,
+StatusOr<JointTrajectories3d> MocapToJoints(const io::bvh::Document& doc, const MocapOptions& options,
                                             MocapReport* report, MocapFrame* frame_out) {
   GAITLIFT_ASSIGN_OR_RETURN(report->legs, FindMocapLegs(doc));
   const auto& legs = report->legs;
@@ -180,9 +180,9 @@ StatusOr<JointTrajectories3d> MocapToJoints(const bvh::Document& doc, const Moca
   // 1. How position channels read.
   bool any_non_root_position = false;
   bool any_position = false;
-  for (const bvh::Joint& j : doc.joints) {
-    for (bvh::Channel c : j.channels) {
-      if (!bvh::IsRotation(c)) {
+  for (const io::bvh::Joint& j : doc.joints) {
+    for (io::bvh::Channel c : j.channels) {
+      if (!io::bvh::IsRotation(c)) {
         any_position = true;
         any_non_root_position = any_non_root_position || j.parent >= 0;
       }
@@ -244,7 +244,7 @@ StatusOr<JointTrajectories3d> MocapToJoints(const bvh::Document& doc, const Moca
   const RawLegs& raw = reading == PositionReading::kAddToOffset ? raw_add
                        : raw_replace.p.empty() ? (raw_replace = EvaluateLegs(doc, legs, reading))
                                                : raw_replace;
-  if (any_position) report->notes.push_back(std::string(bvh::PositionReadingName(reading)) + " (" + why + ")");
+  if (any_position) report->notes.push_back(std::string(io::bvh::PositionReadingName(reading)) + " (" + why + ")");
 
   // 3. Units, from the leg length.
   std::vector<double> leg_lengths;

@@ -26,7 +26,7 @@ const Input& Walk(size_t frames) {
   static std::map<size_t, Input> cache;
   auto it = cache.find(frames);
   if (it != cache.end()) return it->second;
-  auto doc = bvh::ReadBvh(std::string(GAITLIFT_SOURCE_DIR) + "/assets/demo/walk_procedural.bvh");
+  auto doc = io::bvh::ReadBvh(std::string(GAITLIFT_SOURCE_DIR) + "/assets/demo/walk_procedural.bvh");
   synth::MocapReport mr;
   JointTrajectories3d one = *synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
   JointTrajectories3d truth;

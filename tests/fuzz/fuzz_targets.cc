@@ -9,8 +9,8 @@
 #include <string>
 
 #include "gaitlift/camera/camera_model.h"
-#include "gaitlift/exporters/bvh_document.h"
 #include "gaitlift/exporters/gltf_exporter.h"
+#include "gaitlift/io/bvh_document.h"
 #include "gaitlift/io/track_importers.h"
 #include "gaitlift/io/tracks_csv.h"
 
@@ -60,10 +60,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     Check(io::FormatJointsCsv(*back) == io::FormatJointsCsv(*j));
   }
 #elif defined(GAITLIFT_FUZZ_BVH)
-  auto d = bvh::ParseBvh(text, "fuzz.bvh");
+  auto d = io::bvh::ParseBvh(text, "fuzz.bvh");
   if (d.ok()) {
     std::vector<Eigen::Isometry3d> world;
-    bvh::GlobalTransforms(*d, d->num_frames - 1, bvh::PositionReading::kAddToOffset, &world);
+    io::bvh::GlobalTransforms(*d, d->num_frames - 1, io::bvh::PositionReading::kAddToOffset, &world);
   }
 #elif defined(GAITLIFT_FUZZ_CAMERA)
   auto a = camera::ParseCamera(text, "fuzz.yaml", false);

@@ -9,7 +9,7 @@ gaitlift_add_test(NAME camera_test LABEL unit/camera
   LINK_LIBS gaitlift::camera opencv_core opencv_calib3d)
 gaitlift_add_test(NAME bvh_test LABEL unit/bvh
   SRCS bvh/bvh_reader_test.cc
-  LINK_LIBS gaitlift::export_bvh gaitlift_test_support)
+  LINK_LIBS gaitlift::io gaitlift_test_support)
 gaitlift_add_test(NAME anim_test LABEL unit/anim
   SRCS anim/rotation_test.cc
   LINK_LIBS gaitlift::anim)

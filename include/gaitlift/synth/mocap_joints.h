@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "gaitlift/core/types.h"
-#include "gaitlift/exporters/bvh_document.h"
+#include "gaitlift/io/bvh_document.h"
 
 namespace gaitlift::synth {
 
@@ -32,16 +32,16 @@ struct MocapLeg {
 
 // Finds the legs by the joint names of the common rigs (Bandai-Namco,
 // Reallusion CC, CMU/cgspeed, SFU, Mixamo, CMU ASF names).
-StatusOr<std::array<MocapLeg, 2>> FindMocapLegs(const bvh::Document& doc);
+StatusOr<std::array<MocapLeg, 2>> FindMocapLegs(const io::bvh::Document& doc);
 
 struct MocapOptions {
   std::optional<double> metres_per_unit;               // Overrides the unit guess.
-  std::optional<bvh::PositionReading> position_reading;  // Overrides the reading guess.
+  std::optional<io::bvh::PositionReading> position_reading;  // Overrides the reading guess.
   bool keep_first_frame = false;                       // Never drop a T-pose first frame.
 };
 
 struct MocapReport {
-  bvh::PositionReading position_reading = bvh::PositionReading::kAddToOffset;
+  io::bvh::PositionReading position_reading = io::bvh::PositionReading::kAddToOffset;
   double metres_per_unit = 1.0;
   std::string unit_name;
   std::string up_axis;           // The file axis that became +Y, e.g. "+Y" or "+Z".
@@ -61,7 +61,7 @@ struct MocapFrame {
 
 // Joint trajectories (LHip LKnee LAnkle [LToe] RHip ... and MidHip) of every
 // frame; frame numbers are the BVH frame indices, times index * frame time.
-StatusOr<JointTrajectories3d> MocapToJoints(const bvh::Document& doc, const MocapOptions& options,
+StatusOr<JointTrajectories3d> MocapToJoints(const io::bvh::Document& doc, const MocapOptions& options,
                                             MocapReport* report, MocapFrame* frame = nullptr);
 
 }  // namespace gaitlift::synth

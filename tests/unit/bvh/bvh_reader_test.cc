@@ -3,10 +3,10 @@
 
 #include <filesystem>
 
-#include "gaitlift/exporters/bvh_document.h"
+#include "gaitlift/io/bvh_document.h"
 #include "test_config.h"
 
-namespace gaitlift::bvh {
+namespace gaitlift::io::bvh {
 namespace {
 
 using ::testing::HasSubstr;
@@ -112,4 +112,4 @@ TEST(BvhReader, RejectsAbsurdDepth) {
 }
 
 }  // namespace
-}  // namespace gaitlift::bvh
+}  // namespace gaitlift::io::bvh

@@ -6,9 +6,9 @@
 #include <map>
 #include <sstream>
 
-#include "gaitlift/exporters/bvh_document.h"
 #include "gaitlift/exporters/bvh_exporter.h"
 #include "gaitlift/exporters/gltf_exporter.h"
+#include "gaitlift/io/bvh_document.h"
 #include "gaitlift/retarget/retargeter.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "test_data.h"
@@ -24,7 +24,7 @@ struct Fixture {
 
 Fixture Make(retarget::NamePreset preset = retarget::NamePreset::kMixamo) {
   Fixture fx;
-  auto doc = bvh::ReadBvh(test::DataFile("mocap/cmu_ccrig_002_01.bvh"));
+  auto doc = io::bvh::ReadBvh(test::DataFile("mocap/cmu_ccrig_002_01.bvh"));
   EXPECT_TRUE(doc.ok());
   synth::MocapReport mr;
   fx.joints = *synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
@@ -62,14 +62,14 @@ TEST(BvhExport, ReadsBackWithTheSameWorldPositionsInEveryOrder) {
     o.rotation_order = order;
     auto text = exporters::FormatBvh(fx.avatar.skeleton, fx.clip, o);
     ASSERT_TRUE(text.ok()) << text.status().message();
-    auto doc = bvh::ParseBvh(*text, "x.bvh");
+    auto doc = io::bvh::ParseBvh(*text, "x.bvh");
     ASSERT_TRUE(doc.ok()) << doc.status().message();
     ASSERT_EQ(doc->num_frames, static_cast<long long>(fx.clip.num_frames()));
     std::vector<Eigen::Isometry3d> ours, theirs;
     double worst = 0, jump = 0;
     for (size_t f = 0; f < fx.clip.num_frames(); ++f) {
       anim::WorldTransforms(fx.avatar.skeleton, fx.clip, f, &ours);
-      bvh::GlobalTransforms(*doc, static_cast<long long>(f), bvh::PositionReading::kAddToOffset, &theirs);
+      io::bvh::GlobalTransforms(*doc, static_cast<long long>(f), io::bvh::PositionReading::kAddToOffset, &theirs);
       for (size_t j = 0; j < ours.size(); ++j) {
         const int k = doc->Find(fx.avatar.skeleton.joints[j].name);
         ASSERT_GE(k, 0);

@@ -10,8 +10,8 @@
 #include <fstream>
 
 #include "gaitlift/core/atomic_file.h"
-#include "gaitlift/exporters/bvh_document.h"
 #include "gaitlift/exporters/bvh_exporter.h"
+#include "gaitlift/io/bvh_document.h"
 #include "gaitlift/retarget/retargeter.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "test_data.h"
@@ -20,7 +20,7 @@ namespace gaitlift {
 namespace {
 
 JointTrajectories3d Walk(const char* clip = "mocap/cmu_ccrig_007_04.bvh") {
-  auto doc = bvh::ReadBvh(test::DataFile(clip));
+  auto doc = io::bvh::ReadBvh(test::DataFile(clip));
   EXPECT_TRUE(doc.ok());
   synth::MocapReport mr;
   auto joints = synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
@@ -192,21 +192,22 @@ TEST(BvhExport, ARigsIkTargetsReadBackWhereTheyAre) {
   Driven d = Drive("gltf/RobotExpressive.glb", Walk());
   auto text = exporters::FormatBvh(d.rig.skeleton(), d.clip, exporters::BvhExportOptions());
   ASSERT_TRUE(text.ok()) << text.status().message();
-  auto doc = bvh::ParseBvh(*text, "robot.bvh");
+  auto doc = io::bvh::ParseBvh(*text, "robot.bvh");
   ASSERT_TRUE(doc.ok()) << doc.status().message();
   std::vector<Eigen::Isometry3d> ours, theirs;
-  for (bvh::PositionReading reading : {bvh::PositionReading::kAddToOffset, bvh::PositionReading::kReplaceOffset}) {
+  for (io::bvh::PositionReading reading :
+       {io::bvh::PositionReading::kAddToOffset, io::bvh::PositionReading::kReplaceOffset}) {
     double worst = 0;
     for (size_t f = 0; f < d.clip.num_frames(); f += 7) {
       anim::WorldTransforms(d.rig.skeleton(), d.clip, f, &ours);
-      bvh::GlobalTransforms(*doc, static_cast<long long>(f), reading, &theirs);
+      io::bvh::GlobalTransforms(*doc, static_cast<long long>(f), reading, &theirs);
       for (int j : {d.map.ik_foot[0], d.map.ik_foot[1], d.map.pole[0], d.map.up_leg[1]}) {
         const int k = doc->Find(d.rig.skeleton().joints[j].name);
         ASSERT_GE(k, 0);
         worst = std::max(worst, (ours[j].translation() - theirs[k].translation()).norm());
       }
     }
-    EXPECT_LT(worst, 1e-5) << bvh::PositionReadingName(reading);
+    EXPECT_LT(worst, 1e-5) << io::bvh::PositionReadingName(reading);
   }
 }
 

@@ -34,7 +34,7 @@ double MeanLength(const JointTrajectories3d& t, Joint a, Joint b) {
 Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double dropout = 0, double outliers = 0,
                 bool keep_offscreen = true) {
   Scene s;
-  auto doc = bvh::ReadBvh(test::DataFile("mocap/" + clip));
+  auto doc = io::bvh::ReadBvh(test::DataFile("mocap/" + clip));
   EXPECT_TRUE(doc.ok());
   synth::MocapReport mr;
   s.truth = *synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);

@@ -89,7 +89,7 @@ class SynthClip : public ::testing::TestWithParam<Clip> {};
 TEST_P(SynthClip, PairwiseDistancesMatchAssimpForwardKinematicsWithin1mm) {
   const Clip& clip = GetParam();
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/" + clip.file);
-  auto doc = bvh::ReadBvh(MocapPath(clip.file));
+  auto doc = io::bvh::ReadBvh(MocapPath(clip.file));
   ASSERT_TRUE(doc.ok()) << doc.status().message();
   MocapReport report;
   auto truth = MocapToJoints(*doc, MocapOptions(), &report);
@@ -117,7 +117,7 @@ TEST_P(SynthClip, PairwiseDistancesMatchAssimpForwardKinematicsWithin1mm) {
 TEST_P(SynthClip, BonesAreRigidLeftIsLeftAndFeetReachTheFloor) {
   const Clip& clip = GetParam();
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/" + clip.file);
-  auto doc = bvh::ReadBvh(MocapPath(clip.file));
+  auto doc = io::bvh::ReadBvh(MocapPath(clip.file));
   ASSERT_TRUE(doc.ok());
   MocapReport report;
   auto truth = MocapToJoints(*doc, MocapOptions(), &report);
@@ -170,7 +170,7 @@ TEST_P(SynthClip, BonesAreRigidLeftIsLeftAndFeetReachTheFloor) {
 TEST_P(SynthClip, ZeroNoiseTracksReprojectTheTruthWithin1e6px) {
   const Clip& clip = GetParam();
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/" + clip.file);
-  auto doc = bvh::ReadBvh(MocapPath(clip.file));
+  auto doc = io::bvh::ReadBvh(MocapPath(clip.file));
   ASSERT_TRUE(doc.ok());
   MocapReport report;
   auto truth = MocapToJoints(*doc, MocapOptions(), &report);
@@ -222,7 +222,7 @@ INSTANTIATE_TEST_SUITE_P(SharedMocap, SynthClip, ::testing::ValuesIn(kClips),
                          });
 
 TEST(Synth, NoiseIsSeededAndHasTheAskedSpread) {
-  auto doc = bvh::ReadBvh(MocapPath("cmu_ccrig_007_04.bvh"));
+  auto doc = io::bvh::ReadBvh(MocapPath("cmu_ccrig_007_04.bvh"));
   ASSERT_TRUE(doc.ok());
   MocapReport report;
   auto truth = MocapToJoints(*doc, MocapOptions(), &report);
@@ -261,7 +261,7 @@ namespace gaitlift::synth {
 namespace {
 
 JointTrajectories3d Walk() {
-  auto doc = bvh::ReadBvh(MocapPath("cmu_ccrig_002_01.bvh"));
+  auto doc = io::bvh::ReadBvh(MocapPath("cmu_ccrig_002_01.bvh"));
   EXPECT_TRUE(doc.ok());
   MocapReport report;
   auto truth = MocapToJoints(*doc, MocapOptions(), &report);

@@ -27,7 +27,7 @@ class TrackClip : public ::testing::TestWithParam<std::pair<const char*, double>
 TEST_P(TrackClip, WithinOnePixelRmsAndIdentitiesRight) {
   const auto [clip, yaw] = GetParam();
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/" + std::string(clip) + ".bvh");
-  auto doc = bvh::ReadBvh(test::DataFile("mocap/" + std::string(clip) + ".bvh"));
+  auto doc = io::bvh::ReadBvh(test::DataFile("mocap/" + std::string(clip) + ".bvh"));
   ASSERT_TRUE(doc.ok());
   synth::MocapReport mr;
   auto truth = synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);

@@ -2,9 +2,9 @@
 #include <set>
 
 #include "gaitlift/core/text.h"
-#include "gaitlift/exporters/bvh_document.h"
+#include "gaitlift/io/bvh_document.h"
 
-namespace gaitlift::bvh {
+namespace gaitlift::io::bvh {
 
 const char* ChannelName(Channel c) {
   static const char* kNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
@@ -31,7 +31,8 @@ Status Document::Validate() const {
   std::set<std::string> names;
   int channels = 0;
   for (size_t i = 0; i < joints.size(); ++i) {
-    if (joints[i].parent >= static_cast<int>(i)) return InvalidArgument("joint " + joints[i].name + ": parent after child");
+    if (joints[i].parent >= static_cast<int>(i))
+      return InvalidArgument("joint " + joints[i].name + ": parent after child");
     if (!names.insert(joints[i].name).second) return InvalidArgument("joint name '" + joints[i].name + "' used twice");
     if (joints[i].first_channel != channels) return Internal("channel layout inconsistent");
     channels += static_cast<int>(joints[i].channels.size());
@@ -57,9 +58,7 @@ struct Token {
 
 class Parser {
  public:
-  Parser(const std::string& text, std::string name) : name_(std::move(name)) {
-    lines_ = SplitLines(text);
-  }
+  Parser(const std::string& text, std::string name) : name_(std::move(name)) { lines_ = SplitLines(text); }
 
   StatusOr<Document> Parse() {
     // Tokenise the hierarchy up to MOTION.
@@ -99,7 +98,8 @@ class Parser {
       GAITLIFT_RETURN_IF_ERROR(ParseJoint(-1, 1));
     }
     if (doc_.joints.empty()) return Err(lines_.size(), "no ROOT joint in the HIERARCHY");
-    if (motion_line == lines_.size()) return Err(lines_.size(), "no MOTION section; expected MOTION, Frames: N, Frame Time: dt");
+    if (motion_line == lines_.size())
+      return Err(lines_.size(), "no MOTION section; expected MOTION, Frames: N, Frame Time: dt");
     GAITLIFT_RETURN_IF_ERROR(ParseMotion(motion_line));
     GAITLIFT_RETURN_IF_ERROR(doc_.Validate().WithPrefix(name_));
     return std::move(doc_);
@@ -113,13 +113,15 @@ class Parser {
   size_t LastLine() const { return tokens_.empty() ? 1 : tokens_.back().line; }
 
   StatusOr<Token> Next(const char* expected) {
-    if (pos_ >= tokens_.size()) return Err(LastLine(), std::string("unexpected end of HIERARCHY; expected ") + expected);
+    if (pos_ >= tokens_.size())
+      return Err(LastLine(), std::string("unexpected end of HIERARCHY; expected ") + expected);
     return tokens_[pos_++];
   }
 
   Status Expect(const char* word) {
     GAITLIFT_ASSIGN_OR_RETURN(Token t, Next(word));
-    if (!IEquals(t.text, word)) return Err(t.line, std::string("expected '") + word + "', found '" + std::string(t.text) + "'");
+    if (!IEquals(t.text, word))
+      return Err(t.line, std::string("expected '") + word + "', found '" + std::string(t.text) + "'");
     return Status::Ok();
   }
 
@@ -138,7 +140,8 @@ class Parser {
   }
 
   Status ParseJoint(int parent, int depth) {
-    if (depth > kMaxDepth) return Err(tokens_[pos_ - 1].line, "hierarchy nested deeper than " + std::to_string(kMaxDepth));
+    if (depth > kMaxDepth)
+      return Err(tokens_[pos_ - 1].line, "hierarchy nested deeper than " + std::to_string(kMaxDepth));
     if (static_cast<int>(doc_.joints.size()) >= kMaxJoints) {
       return Err(tokens_[pos_ - 1].line, "more than " + std::to_string(kMaxJoints) + " joints");
     }
@@ -147,16 +150,19 @@ class Parser {
     Joint joint;
     joint.name = std::string(name.text);
     for (const Joint& j : doc_.joints) {
-      if (j.name == joint.name) return Err(name.line, "joint name '" + joint.name + "' is used twice; names must be unique");
+      if (j.name == joint.name)
+        return Err(name.line, "joint name '" + joint.name + "' is used twice; names must be unique");
     }
     joint.parent = parent;
     GAITLIFT_RETURN_IF_ERROR(Expect("{"));
     GAITLIFT_ASSIGN_OR_RETURN(joint.offset, ParseOffset());
     GAITLIFT_ASSIGN_OR_RETURN(Token ch, Next("CHANNELS"));
-    if (!IEquals(ch.text, "CHANNELS")) return Err(ch.line, "expected CHANNELS after OFFSET, found '" + std::string(ch.text) + "'");
+    if (!IEquals(ch.text, "CHANNELS"))
+      return Err(ch.line, "expected CHANNELS after OFFSET, found '" + std::string(ch.text) + "'");
     GAITLIFT_ASSIGN_OR_RETURN(Token count, Next("a channel count"));
     const std::optional<long long> n = ParseInt(count.text);
-    if (!n || *n < 0 || *n > 6) return Err(count.line, "CHANNELS count '" + std::string(count.text) + "' must be 0 to 6");
+    if (!n || *n < 0 || *n > 6)
+      return Err(count.line, "CHANNELS count '" + std::string(count.text) + "' must be 0 to 6");
     std::set<Channel> seen;
     for (long long k = 0; k < *n; ++k) {
       GAITLIFT_ASSIGN_OR_RETURN(Token c, Next("a channel name"));
@@ -164,7 +170,8 @@ class Parser {
       for (int i = 0; i < 6; ++i) {
         if (IEquals(c.text, ChannelName(static_cast<Channel>(i)))) channel = static_cast<Channel>(i);
       }
-      if (!channel) return Err(c.line, "unknown channel '" + std::string(c.text) + "'; expected Xposition ... Zrotation");
+      if (!channel)
+        return Err(c.line, "unknown channel '" + std::string(c.text) + "'; expected Xposition ... Zrotation");
       if (!seen.insert(*channel).second) return Err(c.line, "channel " + std::string(c.text) + " given twice");
       joint.channels.push_back(*channel);
     }
@@ -199,7 +206,8 @@ class Parser {
     if (colon == std::string_view::npos) return Err(*li + 1, "expected '" + std::string(key) + " value'");
     std::string k;
     for (std::string_view w : SplitWhitespace(line.substr(0, colon))) k += (k.empty() ? "" : " ") + std::string(w);
-    if (!IEquals(k, key)) return Err(*li + 1, "expected '" + std::string(key) + ":', found '" + std::string(line.substr(0, colon)) + ":'");
+    if (!IEquals(k, key))
+      return Err(*li + 1, "expected '" + std::string(key) + ":', found '" + std::string(line.substr(0, colon)) + ":'");
     const std::string_view v = Trim(line.substr(colon + 1));
     ++*li;
     return v;
@@ -213,7 +221,8 @@ class Parser {
     if (!frames || *frames < 1) {
       return Err(li, "Frames: '" + std::string(frames_text) + "' must be a whole number >= 1");
     }
-    if (*frames > kMaxFrames) return Err(li, "Frames: " + std::to_string(*frames) + " is more than the limit of " + std::to_string(kMaxFrames));
+    if (*frames > kMaxFrames)
+      return Err(li, "Frames: " + std::to_string(*frames) + " is more than the limit of " + std::to_string(kMaxFrames));
     GAITLIFT_ASSIGN_OR_RETURN(std::string_view dt_text, KeyValue(&li, "Frame Time"));
     const std::optional<double> dt = ParseDouble(dt_text);
     if (!dt || !std::isfinite(*dt) || *dt <= 0) {
@@ -227,7 +236,8 @@ class Parser {
                                     " frame rows follow");
     }
     if (rows > *frames) {
-      return Err(lines_.size(), std::to_string(rows) + " frame rows follow but Frames: says " + std::to_string(*frames));
+      return Err(lines_.size(),
+                 std::to_string(rows) + " frame rows follow but Frames: says " + std::to_string(*frames));
     }
     doc_.num_frames = *frames;
     doc_.frame_time_s = *dt;
@@ -262,8 +272,9 @@ class Parser {
 
 StatusOr<Document> ParseBvh(const std::string& text, const std::string& name) {
   if (HasUtf8Bom(text)) {
-    return InvalidArgument(name + ": line 1: starts with a UTF-8 byte-order mark, which Blender and assimp reject; "
-                                  "save the file without BOM");
+    return InvalidArgument(name +
+                           ": line 1: starts with a UTF-8 byte-order mark, which Blender and assimp reject; "
+                           "save the file without BOM");
   }
   return Parser(text, name).Parse();
 }
@@ -273,4 +284,4 @@ StatusOr<Document> ReadBvh(const std::string& path) {
   return ParseBvh(text, path);
 }
 
-}  // namespace gaitlift::bvh
+}  // namespace gaitlift::io::bvh

@@ -13,7 +13,7 @@
 
 #include "gaitlift/core/status.h"
 
-namespace gaitlift::bvh {
+namespace gaitlift::io::bvh {
 
 enum class Channel { kXposition, kYposition, kZposition, kXrotation, kYrotation, kZrotation };
 const char* ChannelName(Channel c);
@@ -25,11 +25,11 @@ inline constexpr long long kMaxFrames = 10'000'000;
 
 struct Joint {
   std::string name;
-  int parent = -1;                              // Index into joints; -1 for a ROOT.
+  int parent = -1;                                   // Index into joints; -1 for a ROOT.
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // File units.
   std::vector<Channel> channels;
-  int first_channel = 0;                        // Column of channels[0] in a motion row.
-  std::optional<Eigen::Vector3d> end_site;      // End Site offset, file units.
+  int first_channel = 0;                    // Column of channels[0] in a motion row.
+  std::optional<Eigen::Vector3d> end_site;  // End Site offset, file units.
 };
 
 // Rules (Validate): at least one joint; parents precede children; names
@@ -42,7 +42,9 @@ struct Document {
   double frame_time_s = 0.0;
   std::vector<double> motion;  // Row-major [frame][channel].
 
-  double value(long long frame, int channel) const { return motion[static_cast<size_t>(frame) * num_channels + channel]; }
+  double value(long long frame, int channel) const {
+    return motion[static_cast<size_t>(frame) * num_channels + channel];
+  }
   int Find(const std::string& name) const;  // -1 when absent.
   std::vector<int> Children(int joint) const;
   Status Validate() const;
@@ -65,4 +67,4 @@ Eigen::Isometry3d LocalTransform(const Document& doc, int joint, long long frame
 void GlobalTransforms(const Document& doc, long long frame, PositionReading reading,
                       std::vector<Eigen::Isometry3d>* world_from_joint);
 
-}  // namespace gaitlift::bvh
+}  // namespace gaitlift::io::bvh

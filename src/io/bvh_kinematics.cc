@@ -2,13 +2,12 @@
 #include <numbers>
 
 #include "gaitlift/core/units.h"
-#include "gaitlift/exporters/bvh_document.h"
+#include "gaitlift/io/bvh_document.h"
 
-namespace gaitlift::bvh {
+namespace gaitlift::io::bvh {
 
 const char* PositionReadingName(PositionReading r) {
-  return r == PositionReading::kReplaceOffset ? "position channels replace OFFSET"
-                                              : "position channels add to OFFSET";
+  return r == PositionReading::kReplaceOffset ? "position channels replace OFFSET" : "position channels add to OFFSET";
 }
 
 Eigen::Matrix3d ChannelRotation(const Document& doc, int j, long long frame) {
@@ -57,4 +56,4 @@ void GlobalTransforms(const Document& doc, long long frame, PositionReading read
   }
 }
 
-}  // namespace gaitlift::bvh
+}  // namespace gaitlift::io::bvh
