@@ -248,11 +248,10 @@ class RobustSolver {
   Windows win_;
   bool known_lengths_ = false, floor_scale_ = false;
   // The ankle's height over the floor, as a fraction of the leg, 1 sigma.
-  // With the lengths known it fits the rig's own ankle (skeletons put the
-  // joint 5-9 % of the leg up). With the scale from the floor it must come
-  // from anthropometry: loose, it traded against the scale (the stance
-  // ankles floated 15 cm up a 10-17 % small walker, MPJPE 460-900 mm on the
-  // CMU walks; docs/benchmarks.md).
+  // With the lengths known it fits the rig's own ankle (skeletons place the
+  // joint differently); with the scale from the floor it must come from
+  // anthropometry, tight, or it trades against the scale (docs/benchmarks.md,
+  // "Solver decisions": ankle height).
   double AnkleHeightSigmaPerLeg() const { return floor_scale_ ? 0.01 : 0.03; }
   double leg_ = 1.0;  // thigh + shank in model units (initial when free)
   State state_;
@@ -791,16 +790,10 @@ void RobustSolver::AddFootToShank(const Build& b) const {
   LeastSquaresProblem& problem = *b.problem;
   State* s = b.s;
   const auto feet = b.feet;
-  // Seen nearly edge-on, a foot can take its mirror image about the view ray
-  // (the toe 0.1-0.25 m off where the leg walks away); it keeps near its
-  // median angle to the shank there (the clips' angles have SD 7-13 deg).
-  // Weighted by the square of edge-on-ness, with a Cauchy loss (a push-off is
-  // no mirror), 10 deg; measured on the walking clips at 1 px (seeds 7, 1),
-  // 2 px, drops + mistracks, in image: side and 60 deg views within -0.5 /
-  // +0 mm of none; from 30 deg off head-on sfu 32.5 -> 20.3 mm, ccrig_002
-  // 21.3 -> 20.6, ccrig_007 32.4 -> 33.2, bandai_1 22.9 -> 26.4 (weighted
-  // linearly and without the loss 33.3). Everywhere 14-20 deg cost the side
-  // views up to 4 mm.
+  // Seen nearly edge-on, a foot can take its mirror image about the view ray;
+  // there it keeps near its median angle to the shank, weighted by the square
+  // of edge-on-ness, with a Cauchy loss (a push-off is no mirror)
+  // (docs/benchmarks.md, "Solver decisions": foot to shank).
   if (feet && o_.foot_angle_sigma_deg > 0) {
     const double inv = 1.0 / DegToRad(o_.foot_angle_sigma_deg);
     const ceres::LossFunction* foot_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(1.0));
@@ -829,8 +822,8 @@ void RobustSolver::AddStanceSlip(const Build& b) const {
   // Stance ankles stay put (found from the previous stage); Cauchy, so a
   // wrong stance label costs little.
   if (feet && o_.stance_slip_m_s > 0) {
-    // Displacements over about 1/60 s (every frame up to 60 fps); measured on
-    // the 120 fps SFU walk, 1/60 s costs 0.4 mm MPJPE against every frame, 1/15 s 1.8 mm.
+    // Displacements over about 1/60 s (every frame up to 60 fps; docs/benchmarks.md,
+    // "Solver decisions": stance slip).
     const int gap = std::max(1, static_cast<int>(std::lround(in_.fps / 60.0)));
     const double inv_slip =
         1.0 / (o_.stance_slip_m_s * dt * gap * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / kLegPerUnitM));
@@ -874,13 +867,8 @@ void RobustSolver::AddGaitCycle(const Build& b) const {
       }
       // Also where the leg plane is seen nearly edge-on (within ~50 deg of
       // head-on): depth trades against the leg's angles there with little
-      // change in the image. Measured on the six walking clips (1 px, seeds
-      // 1, 2, 3, 7; 2 px; drops + mistracks; in image): the turning walk at
-      // 1 px 22.3-30.5 -> 19.3-25.5 mm side on, 24.0-26.8 -> 22.1-24.5 at 60
-      // deg (2 px 33.9 -> 30.0, drops + mistracks 24.8 -> 21.5); the others
-      // within +0.5 / -1.2 mm; straight side views have no such frames.
-      // Every frame linked helped the straight walks no more and made the solve
-      // 5x slower (the links across a cycle widen the linear system).
+      // change in the image. Only there: each link across a cycle widens the
+      // linear system (docs/benchmarks.md, "Solver decisions": gait cycle).
       for (int f = 0; f < n_; ++f) {
         if (!weak[f] && EdgeOnAt(*s, f, side) > 0) weak[f] = 1;
       }
@@ -973,9 +961,8 @@ bool RobustSolver::AddBeltPrior(const Build& b) const {
   const auto feet = b.feet;
   // The ground under the stance feet: still, unless the hips stay in place
   // while the legs walk (a treadmill), when the belt's velocity is found
-  // (1 m/s 1 sigma about still). Free for any walk it let a solve with the
-  // wrong limb lengths slide its stance feet (the demo walk at --height
-  // 1.75: 79 -> 85 mm).
+  // (1 m/s 1 sigma about still). Not for every walk: with wrong limb lengths
+  // the stance feet slid (docs/benchmarks.md, "Solver decisions": belt).
   const bool belt = feet && o_.stance_slip_m_s > 0 && InPlace(*s);
   if (belt) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::BeltPrior, 2, kG>(new model::BeltPrior{1.0}),
@@ -1005,12 +992,8 @@ void RobustSolver::AddStanceWidth(const Build& b) const {
   const double tilt_mean = DegToRad(o_.tilt_mean_deg);
   // The legs' mean tilt: independent legs hold it to max_tilt_deg / sqrt(2);
   // this adds what holds it to stance_width_deg near its mean, with a Cauchy
-  // loss (at 2 sigma of what it adds) so that a wide stance escapes it. Measured at 1 px on
-  // the five walking clips, both sides, four noise draws (80 cases): mean
-  // 19.6 -> 19.3 mm, the worst (the turning walk from its other side) 37.4 ->
-  // 36.2, each case within -2.7 / +0.6 mm but one +3.3 (bandai_2 at -60, seed
-  // 3); without the loss (19.2) cmu_cgspeedmax_131_01, which crouches and
-  // stands, went 118 -> 129 mm. Width 1.5 and 2.5 deg measured worse.
+  // loss (at 2 sigma of what it adds) so that a wide stance escapes it
+  // (docs/benchmarks.md, "Solver decisions": stance width).
   if (o_.stance_width_deg * std::sqrt(2.0) < o_.max_tilt_deg && in_.legs[0] && in_.legs[1]) {
     const double extra = 1.0 / std::pow(DegToRad(stiff * o_.stance_width_deg), 2) - 2.0 * inv_tilt * inv_tilt;
     const ceres::LossFunction* width_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(2.0));
@@ -1056,10 +1039,9 @@ void RobustSolver::AddPelvisPriors(const Build& b) const {
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ToeOutPrior, 2, kG>(
                                new model::ToeOutPrior{DegToRad(7.0), 1.0 / DegToRad(10.0)}),
                            nullptr, glob);
-  // The pelvis width is barely observed (side on, the hips overlap) and
-  // left loose (0.03 of the leg) the fit widened it by 10-35 %; held to the
-  // anthropometric ratio within 0.005 of the leg, MPJPE at 2 px fell from
-  // 36-47 to 27-37 mm on the straight walks (1 px: 17-27 mm, from 16-30).
+  // The pelvis width is barely observed (side on, the hips overlap): held to
+  // its start value within 0.005 of the leg (docs/benchmarks.md, "Solver
+  // decisions": pelvis width).
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::PelvisPrior, 1, kG>(
                                new model::PelvisPrior{kHalfPelvisPerLeg, 1.0 / 0.005}),
                            nullptr, glob);
@@ -1083,7 +1065,7 @@ bool RobustSolver::AddFloor(const Build& b) const {
                                nullptr, glob);
     }
     // With the scale from the floor the floor must stay where the camera
-    // says (with known lengths it changed the cases by -4 .. +2 mm: left out).
+    // says (docs/benchmarks.md, "Solver decisions": floor level).
     for (int k = 0; floor_scale_ && k < win_.count; ++k) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FloorLevelPrior, 1, kW>(
                                    new model::FloorLevelPrior{1.0 / o_.floor_level_m}),
@@ -1187,33 +1169,17 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   SetOrder(b);
   LeastSquaresProblem::Options so;
   so.minimiser = o_.ceres_minimiser ? LeastSquaresProblem::Minimiser::kCeres : LeastSquaresProblem::Minimiser::kOwn;
-  // Dogleg, measured against Levenberg-Marquardt on the six walking clips (1 px with synth seeds 1, 2, 3,
-  // 7; 2 px; drops + mistracks; in image; side and 60 deg): the same MPJPE (mean within 0.1 mm, each
-  // full-view case within 0.7 mm; in image and at 30 deg within 3.5 mm either way) in 25-35 % fewer
-  // iterations and 1.1-3.4x fewer instructions on the real clips (+11 % on the easy procedural treadmill
-  // walk of the speed table: one iteration more) - LM's damping crept along the weakly observed depth
-  // directions (cmu_ccrig_007_04 at 60 deg: 79 iterations in all, 22 with dogleg). Not in a stage-0 solve
-  // of a head-on walk (both facings compared): there the Gauss-Newton step is near singular, dogleg stalled
-  // at a higher cost (bandai_2 at 60 deg: 60 iterations at the cap, MPJPE 28.8 -> 32.7 mm) and LM's
-  // damping does better.
+  // Dogleg; Levenberg-Marquardt's damping only for the stage-0 facings of a
+  // head-on walk, where the Gauss-Newton step is near singular
+  // (docs/benchmarks.md, "Solver decisions": step).
   so.step = stage == 0 && alt_ ? LeastSquaresProblem::Step::kLevenbergMarquardt : LeastSquaresProblem::Step::kDogleg;
   so.ordering = o_.factor_in_time_order ? LeastSquaresProblem::Ordering::kKeys
                                         : LeastSquaresProblem::Ordering::kMinimumDegree;
   so.max_iterations = max_iterations > 0 ? max_iterations : o_.max_iterations;  // One solve is sequential (threads work across segments), so bytes never depend on them.
-  // Measured on the six walking clips at 1 px (side and 60 deg, with Ceres's LM): 1e-6 / 1e-7
-  // take ~30 % fewer iterations than 1e-8 / 1e-9 for the same MPJPE (to 0.1 mm); 1e-4 costs up
-  // to 8 mm (it flips stage-0 choices). With the own dogleg, 1e-5 against 1e-6 on the six clips
-  // (1 px, four noise draws, both sides, side and 60 deg; 2 px; drops + mistracks; in image: 120
-  // cases): MPJPE within -0.8 / +0.1 mm, 15 % less time on the speed table's treadmill walk (the
-  // last iterations each took < 1e-5 of the cost).
-  // A stage-0 solve that compares no facings only starts stage 1, which
-  // refines everything it found: 1e-3 there against 1e-5, on the 120 cases
-  // above: MPJPE within -0.3 / +0.1 mm (and at 0.5 and 4 px, at 30 deg: 48
-  // cases, within -2.8 / +0.4 mm); stage 0 of the speed table's segments took
-  // 4 iterations instead of 6-7, and a 10k-frame convert 17 % less time.
-  // A coarse solve (a full-rate pass refines it) and that full-rate pass
-  // (it starts at the coarse optimum) stop at 1e-4: on the bench's 48 cases
-  // within -0.6 / +0.1 mm of 1e-5, in 15-30 % fewer iterations.
+  // Relative change of the cost: 1e-3 for a stage-0 solve that compares no
+  // facings (stage 1 refines all it found), 1e-4 for a coarse solve and the
+  // full-rate pass that starts at its optimum, else 1e-5 (docs/benchmarks.md,
+  // "Solver decisions": stopping).
   so.function_tolerance = stage == 0 && !alt_ ? 1e-3 : cycle_toward_state_ || coarse_pass_ ? 1e-4 : 1e-5;
   so.parameter_tolerance = 1e-7;
   const LeastSquaresProblem::Summary summary = problem.Solve(so);
