@@ -11,10 +11,6 @@ if(GAITLIFT_WERROR)
 endif()
 
 set(_gaitlift_sanitize_flags "")
-if(GAITLIFT_BUILD_FUZZERS)
-  # Libraries get coverage instrumentation for libFuzzer; the targets link its main.
-  add_compile_options(-fsanitize=fuzzer-no-link)
-endif()
 if(GAITLIFT_SANITIZE)
   string(REPLACE ";" "," _san "${GAITLIFT_SANITIZE}")
   set(_gaitlift_sanitize_flags -fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)

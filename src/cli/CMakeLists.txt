@@ -3,6 +3,10 @@ gaitlift_add_library(NAME gaitlift_cli
   PUBLIC_LINK_LIBS gaitlift::core
   PRIVATE_LINK_LIBS gaitlift::io gaitlift::anim gaitlift::camera gaitlift::reconstruct gaitlift::synth gaitlift::export_bvh gaitlift::export_gltf gaitlift::export_diff gaitlift::retarget
                     CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# CLI11 2.1 is header-only: every file that adds options compiles its App and
+# Option code again (11 s a file here, 20 s under ASan, for 13 files). Built as
+# two unity files, one per core, it is compiled twice.
+set_target_properties(gaitlift_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
 
 # The vision commands' types come from the headers; their code (and OpenCV's
 # image and video libraries) from the plugin, loaded when one of them runs

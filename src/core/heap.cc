@@ -60,7 +60,7 @@ void ConfigureHeapForSolver() {
 }
 
 void ConfigureHeapForInput(std::size_t input_bytes) {
-  constexpr std::size_t kMaxBytes = 8192 * kMiB, kChunk = 1024 * kMiB;
+  constexpr std::size_t kMaxBytes = 8192 * kMiB;
   const std::size_t want = std::min(input_bytes, kMaxBytes / 8) * 8;
   if (want <= kSolverHeapBytes) return;
   // Not under AddressSanitizer: its allocator is not glibc's, and it would
@@ -72,6 +72,7 @@ void ConfigureHeapForInput(std::size_t input_bytes) {
   mallopt(M_TRIM_THRESHOLD, -1);
   // Consecutive blocks from the top chunk lie end to end; freed, they merge
   // back into it.
+  constexpr std::size_t kChunk = 1024 * kMiB;
   std::vector<void*> blocks;
   for (std::size_t left = want; left >= 4 * kMiB;) {
     const std::size_t n = std::min(left, kChunk);

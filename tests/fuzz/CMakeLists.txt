@@ -3,6 +3,12 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GAITLIFT_BUILD_FUZZERS needs clang (libFuzzer)")
 endif()
+# libFuzzer's coverage hooks go into the libraries the parsers live in (and
+# what they call), not into the solver, the commands or the tests: in the one
+# sanitizer build that serves all three they cost ~12 % of every file's compile.
+foreach(lib gaitlift_core gaitlift_anim gaitlift_io gaitlift_camera gaitlift_export_bvh gaitlift_export_gltf)
+  target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
 set(_targets tracks_csv joints_csv bvh camera openpose deeplabcut gltf)
 foreach(t ${_targets})
   string(TOUPPER ${t} _up)
