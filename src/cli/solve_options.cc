@@ -180,6 +180,12 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--prior-floor-level-m", a->options.floor_level_m,
                   "Extrinsics, no limb lengths: the stance height's distance from the known floor, m, 1 sigma")
       ->capture_default_str()->group(adv);
+  sub->add_option("--prior-thigh-ratio-sigma", a->options.thigh_ratio_sigma,
+                  "With --thigh/--shank from a tape measure and tracks from a 2D detector (its joint centres lie "
+                  "elsewhere): the thigh's share of the leg may move by this fraction, 1 sigma (0.01 suits; 0 holds "
+                  "the lengths as given)")
+      ->capture_default_str()
+      ->group(adv);
   sub->add_option("--segment", a->options.segment_s, "Long sequences: solve in segments of this many seconds")
       ->capture_default_str()->group(adv);
   sub->add_option("--robust-loss-px", a->options.robust_loss_px, "Cauchy loss scale, pixels")

@@ -54,6 +54,9 @@ Status LegReconstructorOptions::Validate() const {
     return InvalidArgument("--prior-foot-deg: must be a number >= 0 (0 = off)");
   }
   if (!(splay_deg >= 0) || !std::isfinite(splay_deg)) return InvalidArgument("--prior-splay-deg: must be a number >= 0 (0 = off)");
+  if (!(thigh_ratio_sigma >= 0 && thigh_ratio_sigma < 0.5)) {
+    return InvalidArgument("--prior-thigh-ratio-sigma: must be a number from 0 (held as given) to below 0.5");
+  }
   if (!(stance_slip_m_s >= 0) || !std::isfinite(stance_slip_m_s)) {
     return InvalidArgument("--prior-stance-slip: must be a number >= 0 (0 = off)");
   }

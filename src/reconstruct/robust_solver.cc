@@ -132,6 +132,7 @@ class RobustSolver {
     win_.count = (n_ - 1) / win_.step + 2;
     known_lengths_ = in.thigh_m > 0 && in.shank_m > 0;
     floor_scale_ = !known_lengths_ && in.world_from_extrinsics && !o.normalise;
+    ratio_free_ = known_lengths_ && o.thigh_ratio_sigma > 0 && !(in.shared_thigh_ratio > 0);
     leg_ = known_lengths_ ? in.thigh_m + in.shank_m : 1.0;
     for (int side = 0; side < 2; ++side) {
       well_seen_[side].resize(n_);
@@ -202,6 +203,8 @@ class RobustSolver {
   bool AddBeltPrior(const Build& b) const;
   // each leg's splay about the pelvis heading,
   void AddSplayPrior(const Build& b) const;
+  // given lengths held loosely, the thigh's share of the leg near theirs,
+  void AddThighRatioPrior(const Build& b) const;
   // the two legs' mean tilt (the stance width),
   void AddStanceWidth(const Build& b) const;
   // the heading following the hips' travel,
@@ -247,6 +250,7 @@ class RobustSolver {
   Eigen::Vector3d centre_;
   Windows win_;
   bool known_lengths_ = false, floor_scale_ = false;
+  bool ratio_free_ = false;  // Lengths given, the thigh's share of the leg held loosely (and not shared yet).
   // The ankle's height over the floor, as a fraction of the leg, 1 sigma.
   // With the lengths known it fits the rig's own ankle (skeletons place the
   // joint differently); with the scale from the floor it must come from
@@ -266,7 +270,9 @@ class RobustSolver {
 void RobustSolver::Initialise() {
   State& s = state_;
   s.glob[model::kScale] = leg_;
-  s.glob[model::kThighRatio] = known_lengths_ ? in_.thigh_m / leg_ : in_.shared_thigh_ratio > 0 ? in_.shared_thigh_ratio : 0.5;
+  s.glob[model::kThighRatio] = in_.shared_thigh_ratio > 0 ? in_.shared_thigh_ratio
+                               : known_lengths_           ? in_.thigh_m / leg_
+                                                          : 0.5;
   s.glob[model::kHalfWidth] = kHalfPelvisPerLeg * leg_;
   s.glob[model::kToeLength] = kToePerLeg * leg_;
   s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
@@ -971,6 +977,14 @@ bool RobustSolver::AddBeltPrior(const Build& b) const {
   return belt;
 }
 
+void RobustSolver::AddThighRatioPrior(const Build& b) const {
+  if (!ratio_free_) return;
+  const double ratio = in_.thigh_m / leg_;
+  b.problem->AddResidualBlock(new ceres::AutoDiffCostFunction<model::ThighRatioPrior, 1, kG>(
+                                  new model::ThighRatioPrior{ratio, 1.0 / (o_.thigh_ratio_sigma * ratio)}),
+                              nullptr, b.s->glob.data());
+}
+
 void RobustSolver::AddSplayPrior(const Build& b) const {
   LeastSquaresProblem& problem = *b.problem;
   double* glob = b.s->glob.data();
@@ -1092,7 +1106,8 @@ void RobustSolver::FixWhatIsKnown(const Build& b, bool floor, bool belt) const {
   // Globals: what is known stays fixed.
   std::vector<int> fixed;
   if (known_lengths_) {
-    fixed = {model::kScale, model::kThighRatio};
+    fixed = {model::kScale};
+    if (!ratio_free_) fixed.push_back(model::kThighRatio);
   } else {
     if (!floor_scale_ || in_.shared_scale > 0) fixed.push_back(model::kScale);
     if (in_.shared_thigh_ratio > 0) fixed.push_back(model::kThighRatio);
@@ -1161,6 +1176,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   AddLegPlanePriors(b);
   const bool belt = AddBeltPrior(b);
   AddSplayPrior(b);
+  AddThighRatioPrior(b);
   AddStanceWidth(b);
   AddTravelHeading(b);
   AddPelvisPriors(b);

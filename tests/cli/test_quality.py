@@ -4,6 +4,7 @@ tracker output as it comes (#22): frames with no detection and frame numbers
 the tracker skipped are missing observations, and an identity switch is
 found and the longest stretch of one person solved."""
 import csv
+import json
 import re
 import os
 import random
@@ -187,3 +188,53 @@ class SharedLengths(CliTestCase):
         for a, b in (("LHip", "LKnee"), ("RKnee", "RAnkle")):
             values = [length(r, a, b) for r in rows]
             self.assertLess(max(values) - min(values), 1e-5, (a, b))  # One length over every segment and seam.
+
+
+class GivenLengthsAndADetector(CliTestCase):
+    """--thigh/--shank from a tape measure, tracks from a detector whose joint centres lie elsewhere (synth's
+    --detector-bias): held exactly, a bone that looks shorter can only turn out of the image plane."""
+
+    def setUp(self):
+        super().setUp()
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_007_04.bvh", "-o", self.dir / "t.csv", "--truth",
+                         self.dir / "truth.csv", "--yaw", "90", "--keep-offscreen", "--noise-px", "1",
+                         "--detector-bias", "0.02", "--seed", "1", "-q")
+        self.assertEqual(rc, 0, err)
+        with open(self.dir / "truth.csv") as f:
+            rows = list(csv.DictReader(f))
+        def median_length(a, b):
+            values = sorted(sum((float(r[f"{s}{a}_{c}"]) - float(r[f"{s}{b}_{c}"])) ** 2 for c in "xyz") ** 0.5
+                            for r in rows for s in "LR")
+            return values[len(values) // 2]
+        self.thigh, self.shank = median_length("Hip", "Knee"), median_length("Knee", "Ankle")
+
+    def solve(self, name, *extra):
+        rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
+                           self.dir / name, "--thigh", f"{self.thigh:.4f}", "--shank", f"{self.shank:.4f}", *extra)
+        self.assertEqual(rc, 0, err)
+        summary = out + err
+        m = re.search(r"limbs: thigh ([0-9.]+) m, shank ([0-9.]+) m", summary)
+        self.assertIsNotNone(m, summary)
+        rc, out, err = run("eval", self.dir / "truth.csv", self.dir / name, "--json")
+        self.assertEqual(rc, 0, err)
+        return float(m.group(1)), float(m.group(2)), json.loads(out)["overall"]["mpjpe_mm"], summary
+
+    def test_a_loose_thigh_share_takes_the_tracks_proportions_and_halves_the_error(self):
+        thigh, shank, exact_mm, _ = self.solve("exact.csv")
+        self.assertAlmostEqual(thigh, self.thigh, places=4)
+        self.assertAlmostEqual(shank, self.shank, places=4)
+        thigh, shank, loose_mm, _ = self.solve("loose.csv", "--prior-thigh-ratio-sigma", "0.01")
+        self.assertAlmostEqual(thigh + shank, self.thigh + self.shank, places=3)  # The leg stays as given.
+        given_ratio = self.thigh / (self.thigh + self.shank)
+        self.assertLess(thigh / (thigh + shank), 0.98 * given_ratio)  # The biased tracks' thigh looks shorter.
+        self.assertLess(loose_mm, 0.75 * exact_mm, (exact_mm, loose_mm))  # Measured: 143 -> 88 mm.
+
+    def test_segments_share_the_loose_thigh_share(self):
+        _, _, _, err = self.solve("seg.csv", "--prior-thigh-ratio-sigma", "0.01", "--segment", "2")
+        self.assertIn("segments share the median of theirs", err)
+        SharedLengths.check_one_length(self, self.dir / "seg.csv")
+
+    def test_a_negative_spread_is_bad_input(self):
+        self.assertBadInput(["reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
+                             self.dir / "x.csv", "--thigh", "0.45", "--shank", "0.5", "--prior-thigh-ratio-sigma",
+                             "-1"], ["--prior-thigh-ratio-sigma"], outputs=[self.dir / "x.csv"])

@@ -83,6 +83,13 @@ struct LegReconstructorOptions {
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
   double floor_change_m = 0.002;     // How much that height may drift from one window to the next.
   double floor_level_m = 0.03;       // How far it may be from the known floor (extrinsics, scale from the floor).
+  // With --thigh/--shank: the thigh's share of the leg may move from the
+  // given lengths' by this fraction of it (1 sigma; 0 = held exactly), the
+  // leg's length staying as given. For a 2D detector whose joint centres sit
+  // elsewhere than the measured skeleton's: held exactly, a bone that looks
+  // shorter than it is can only turn out of the image (docs/benchmarks.md,
+  // "The detector model's bias, understood").
+  double thigh_ratio_sigma = 0.0;
   int max_iterations = 60;
   bool ceres_minimiser = false;      // Ceres's trust-region minimiser (the reference) instead of gaitlift's own.
   bool factor_in_time_order = false; // The own minimiser eliminates frame by frame instead of by minimum degree.

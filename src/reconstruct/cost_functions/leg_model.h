@@ -372,6 +372,16 @@ struct ScalePrior {
   }
 };
 
+// Prior on the thigh's share of the leg (given lengths, held loosely).
+struct ThighRatioPrior {
+  double ratio, inv_sigma;
+  template <typename T>
+  bool operator()(const T* glob, T* r) const {
+    r[0] = (glob[kThighRatio] - ratio) * inv_sigma;
+    return true;
+  }
+};
+
 // Prior on the legs' splay (each about zero).
 struct SplayPrior {
   double inv_sigma;
