@@ -44,6 +44,9 @@ endfunction()
 function(gaitlift_add_test)
   cmake_parse_arguments(A "" "NAME;LABEL" "SRCS;LINK_LIBS" ${ARGN})
   add_executable(${A_NAME} ${A_SRCS})
+  # Up to four test files compiled as one: each would otherwise compile GoogleTest's, Eigen's and Ceres's inline
+  # code again (reconstruct_test's seven files: 68 -> 47 CPU-s).
+  set_target_properties(${A_NAME} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
   target_link_libraries(${A_NAME} PRIVATE ${A_LINK_LIBS} GTest::gtest_main GTest::gmock)
   gaitlift_target_defaults(${A_NAME})
   include(GoogleTest)
