@@ -72,7 +72,8 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   // would otherwise double the time), and every segment is solved again
   // holding their observation-weighted median.
   // (Given lengths held loosely share the thigh's share of the leg alike.)
-  const bool free_lengths = !(in.thigh_m > 0 && in.shank_m > 0) || options.thigh_ratio_sigma > 0;
+  const bool given_lengths = in.thigh_m > 0 && in.shank_m > 0;
+  const bool free_lengths = !given_lengths || options.thigh_ratio_sigma > 0;
   const int passes = free_lengths ? 2 : 1;
   constexpr size_t kProbes = 8;
   std::vector<size_t> probe;
@@ -105,7 +106,7 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
           return v.back().first;
         };
         const double leg = weighted_median(legs), ratio = weighted_median(ratios);
-        if (!(in.thigh_m > 0) && in.world_from_extrinsics && !options.normalise) base.shared_scale = leg;
+        if (!given_lengths && in.world_from_extrinsics && !options.normalise) base.shared_scale = leg;
         base.shared_thigh_ratio = ratio;
         const auto range = [](const std::vector<std::pair<double, double>>& v) {
           const auto [lo, hi] = std::minmax_element(v.begin(), v.end());

@@ -980,8 +980,8 @@ bool RobustSolver::AddBeltPrior(const Build& b) const {
 void RobustSolver::AddThighRatioPrior(const Build& b) const {
   if (!ratio_free_) return;
   const double ratio = in_.thigh_m / leg_;
-  b.problem->AddResidualBlock(new ceres::AutoDiffCostFunction<model::ThighRatioPrior, 1, kG>(
-                                  new model::ThighRatioPrior{ratio, 1.0 / (o_.thigh_ratio_sigma * ratio)}),
+  b.problem->AddResidualBlock(new ceres::AutoDiffCostFunction<model::GlobalPrior, 1, kG>(new model::GlobalPrior{
+                                  model::kThighRatio, ratio, 1.0 / (o_.thigh_ratio_sigma * ratio)}),
                               nullptr, b.s->glob.data());
 }
 
@@ -1074,8 +1074,8 @@ bool RobustSolver::AddFloor(const Build& b) const {
     if (floor_scale_ && in_.height_leg_m > 0 && !(in_.shared_scale > 0)) {
       // A height given: people's legs are Winter's share of their height
       // to within ~4 % (1 sigma), which the floor's evidence then moves.
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ScalePrior, 1, kG>(
-                                   new model::ScalePrior{in_.height_leg_m, 1.0 / (kHeightLegSigma * in_.height_leg_m)}),
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::GlobalPrior, 1, kG>(new model::GlobalPrior{
+                                   model::kScale, in_.height_leg_m, 1.0 / (kHeightLegSigma * in_.height_leg_m)}),
                                nullptr, glob);
     }
     // With the scale from the floor the floor must stay where the camera

@@ -362,22 +362,14 @@ struct FloorLevelPrior {
   }
 };
 
-// A prior on the leg's length (the scale, metres).
-struct ScalePrior {
-  double leg_m, inv_sigma_m;
+// A prior on one global about a value: the leg's length (kScale, metres) from
+// a height, the thigh's share of the leg (kThighRatio) from given lengths.
+struct GlobalPrior {
+  int index;
+  double value, inv_sigma;
   template <typename T>
   bool operator()(const T* glob, T* r) const {
-    r[0] = (glob[kScale] - leg_m) * inv_sigma_m;
-    return true;
-  }
-};
-
-// Prior on the thigh's share of the leg (given lengths, held loosely).
-struct ThighRatioPrior {
-  double ratio, inv_sigma;
-  template <typename T>
-  bool operator()(const T* glob, T* r) const {
-    r[0] = (glob[kThighRatio] - ratio) * inv_sigma;
+    r[0] = (glob[index] - value) * inv_sigma;
     return true;
   }
 };
