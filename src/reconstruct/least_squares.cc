@@ -4,10 +4,12 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <thread>
 #include <utility>
 
 #include "sparse_cholesky.h"
@@ -131,6 +133,7 @@ class OwnMinimiser {
   using Summary = LeastSquaresProblem::Summary;
 
   OwnMinimiser(LeastSquaresProblem& p, const LeastSquaresProblem::Options& o) : p_(p), o_(o) {}
+  ~OwnMinimiser();
 
   Summary Run();
 
@@ -151,6 +154,15 @@ class OwnMinimiser {
   // robustified Jacobian's J'J into h_ and J'r into g_. Infinity when a
   // cost function fails or gives a non-finite value.
   double Evaluate(bool linearise);
+  // One part's residuals (their cost into part_cost_[part]); false when a
+  // cost function fails or gives a non-finite value.
+  bool EvaluatePart(int part, bool linearise);
+  // The residuals in two fixed parts, by time (the blocks' ordering keys):
+  // each adds its J'J and J'r into H and g, the second part's entries that
+  // the first part also adds to into side entries (after H's, after g's),
+  // summed in after both. The sums are the same for any number of threads.
+  void Partition();
+  void Work();  // The second part's thread.
   void Gather(Eigen::VectorXd* x) const;
   void Scatter(const Eigen::VectorXd& x);
   // Solves (H + mu D^2) step = -g; false when the factorisation fails.
@@ -183,6 +195,29 @@ class OwnMinimiser {
   std::vector<double*> jacs_;
   // Scratch.
   std::vector<double> r_, jac_, local_;
+  // The two parts (Partition): their residuals, where each local column's
+  // J'r goes in gbuf_ (g, then the side entries), and the side entries to
+  // sum in (into H's values, into g).
+  std::vector<int> part_[2];
+  std::vector<int> g_index_;
+  std::vector<double> gbuf_;
+  std::vector<std::pair<int, int>> h_side_, g_side_;  // (entry, side entry)
+  std::vector<double> jac1_, local1_;                 // The second part's scratch.
+  double part_cost_[2] = {0, 0};
+  bool part_ok_[2] = {true, true};
+  // The second part's thread, when the options give two. job_ counts the
+  // evaluations asked for; open_ is the one whose second part is still
+  // unclaimed (-1: none), taken by whichever thread gets to it first (the
+  // worker's wake-up can take longer than the first part); done_ counts
+  // the second parts the worker finished.
+  // The worker blocks on signal_, raised for each job and, ahead of one,
+  // when the factorisation starts (Prewake): it then spins until the job
+  // comes, its wake-up hidden behind the factorisation.
+  void Prewake();
+  std::thread worker_;
+  std::atomic<int> job_{0}, open_{-1}, done_{0}, signal_{0};
+  bool job_linearise_ = false;
+  std::atomic<bool> stop_{false};
 };
 
 std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key) const {
@@ -402,20 +437,123 @@ void OwnMinimiser::Analyse() {
   }
   jac_.assign(static_cast<size_t>(max_rows_) * max_params_, 0.0);
   local_.assign(static_cast<size_t>(max_rows_) * max_locals_, 0.0);
-  for (size_t i = 0; i < p_.residuals_.size(); ++i) {
-    Layout& l = layout_[i];
-    l.block_offset = static_cast<int>(xs_.size());
-    int col = 0;
-    for (int bi : p_.residuals_[i].blocks) {
-      const LeastSquaresProblem::Block& b = blocks[bi];
-      xs_.push_back(b.x);
-      jacs_.push_back(b.first_var >= 0 ? jac_.data() + static_cast<size_t>(col) * l.rows : nullptr);
-      col += b.size;
+  jac1_ = jac_;
+  local1_ = local_;
+  Partition();
+  for (int part = 0; part < 2; ++part) {
+    double* jac = part == 0 ? jac_.data() : jac1_.data();
+    for (int i : part_[part]) {
+      Layout& l = layout_[i];
+      l.block_offset = static_cast<int>(xs_.size());
+      int col = 0;
+      for (int bi : p_.residuals_[i].blocks) {
+        const LeastSquaresProblem::Block& b = blocks[bi];
+        xs_.push_back(b.x);
+        jacs_.push_back(b.first_var >= 0 ? jac + static_cast<size_t>(col) * l.rows : nullptr);
+        col += b.size;
+      }
     }
   }
   g_.setZero(num_vars_);
   d2_.setZero(num_vars_);
   diag_values_.resize(num_vars_);
+}
+
+void OwnMinimiser::Partition() {
+  const std::vector<LeastSquaresProblem::Block>& blocks = p_.blocks_;
+  const size_t nres = p_.residuals_.size();
+  // A residual's time: the earliest key of its blocks (none: after all).
+  std::vector<double> key(nres, std::numeric_limits<double>::infinity());
+  for (size_t i = 0; i < nres; ++i) {
+    for (int bi : p_.residuals_[i].blocks) key[i] = std::min(key[i], blocks[bi].key);
+  }
+  std::vector<double> keys = key;
+  const auto mid = keys.begin() + static_cast<long>(nres / 2);
+  double split = std::numeric_limits<double>::infinity();
+  if (nres > 0) {
+    std::nth_element(keys.begin(), mid, keys.end());
+    split = *mid;
+  }
+  part_[0].clear();
+  part_[1].clear();
+  for (size_t i = 0; i < nres; ++i) part_[key[i] < split ? 0 : 1].push_back(static_cast<int>(i));
+  // Entries the first part adds to; the second part's adds to them go to side entries.
+  const int nh = static_cast<int>(h_.size());
+  std::vector<unsigned char> first_h(nh, 0), first_g(num_vars_, 0);
+  for (int i : part_[0]) {
+    const Layout& l = layout_[i];
+    for (int k = 0; k < l.locals * (l.locals + 1) / 2; ++k) first_h[pairs_[l.pair_offset + k]] = 1;
+    for (int c = 0; c < l.locals; ++c) first_g[vars_[l.local_offset + c]] = 1;
+  }
+  g_index_ = vars_;
+  std::vector<int> side_h(nh, -1), side_g(num_vars_, -1);
+  h_side_.clear();
+  g_side_.clear();
+  for (int i : part_[1]) {
+    const Layout& l = layout_[i];
+    for (int k = 0; k < l.locals * (l.locals + 1) / 2; ++k) {
+      int& e = pairs_[l.pair_offset + k];
+      if (!first_h[e]) continue;
+      if (side_h[e] < 0) {
+        side_h[e] = nh + static_cast<int>(h_side_.size());
+        h_side_.emplace_back(e, side_h[e]);
+      }
+      e = side_h[e];
+    }
+    for (int c = 0; c < l.locals; ++c) {
+      const int v = vars_[l.local_offset + c];
+      if (!first_g[v]) continue;
+      if (side_g[v] < 0) {
+        side_g[v] = num_vars_ + static_cast<int>(g_side_.size());
+        g_side_.emplace_back(v, side_g[v]);
+      }
+      g_index_[l.local_offset + c] = side_g[v];
+    }
+  }
+  h_.assign(nh + h_side_.size(), 0.0);
+  gbuf_.assign(num_vars_ + g_side_.size(), 0.0);
+}
+
+OwnMinimiser::~OwnMinimiser() {
+  if (worker_.joinable()) {
+    stop_.store(true);
+    signal_.fetch_add(1);
+    signal_.notify_one();
+    worker_.join();
+  }
+}
+
+void OwnMinimiser::Prewake() {
+  if (!worker_.joinable()) return;
+  signal_.fetch_add(1);
+  signal_.notify_one();
+}
+
+void OwnMinimiser::Work() {
+  int seen = 0, signalled = 0;
+  while (!stop_) {
+    signal_.wait(signalled);
+    signalled = signal_.load();
+    // Spin for the job (a few ms: the rest of a factorisation, or the next
+    // evaluation right after this one), then block again.
+    for (int spin = 0; spin < 200000 && !stop_; ++spin) {
+      const int job = job_.load();
+      if (job == seen) {
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+        continue;
+      }
+      seen = job;
+      int expected = job;
+      if (open_.compare_exchange_strong(expected, -1)) {  // Else the first part's thread took it.
+        part_ok_[1] = EvaluatePart(1, job_linearise_);
+        done_.fetch_add(1);
+        done_.notify_one();
+      }
+      spin = 0;
+    }
+  }
 }
 
 // y = H v from the lower triangle.
@@ -497,25 +635,60 @@ void AddNormal(const double* J, const double* r, int n, const int* vars, const i
 }
 
 double OwnMinimiser::Evaluate(bool linearise) {
-  double cost = 0.0;
-  double* h = h_.data();
   if (linearise) {
     std::fill(h_.begin(), h_.end(), 0.0);
-    g_.setZero();
+    std::fill(gbuf_.begin(), gbuf_.end(), 0.0);
   }
-  for (size_t i = 0; i < p_.residuals_.size(); ++i) {
+  if (worker_.joinable()) {
+    job_linearise_ = linearise;
+    const int done = done_.load();
+    const int job = job_.load() + 1;
+    open_.store(job);
+    job_.store(job);
+    signal_.fetch_add(1);
+    signal_.notify_one();
+    part_ok_[0] = EvaluatePart(0, linearise);
+    int expected = job;
+    if (open_.compare_exchange_strong(expected, -1)) {
+      part_ok_[1] = EvaluatePart(1, linearise);
+    } else {
+      done_.wait(done);
+    }
+  } else {
+    part_ok_[0] = EvaluatePart(0, linearise);
+    part_ok_[1] = part_ok_[0] && EvaluatePart(1, linearise);
+  }
+  if (!part_ok_[0] || !part_ok_[1]) return std::numeric_limits<double>::infinity();
+  const double cost = part_cost_[0] + part_cost_[1];
+  if (linearise) {
+    for (const auto& [e, side] : h_side_) h_[e] += h_[side];
+    for (const auto& [v, side] : g_side_) gbuf_[v] += gbuf_[side];
+    for (int v = 0; v < num_vars_; ++v) g_[v] = gbuf_[v];
+    for (int v = 0; v < num_vars_; ++v) d2_[v] = std::clamp(h_[h_outer_[v]], 1e-6, 1e32);
+  }
+  return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
+}
+
+bool OwnMinimiser::EvaluatePart(int part, bool linearise) {
+  double cost = 0.0;
+  double* h = h_.data();
+  double* g = gbuf_.data();
+  double* J = part == 0 ? local_.data() : local1_.data();
+  const double* jac = part == 0 ? jac_.data() : jac1_.data();
+  part_cost_[part] = 0.0;
+  for (int i : part_[part]) {
     const LeastSquaresProblem::Residual& res = p_.residuals_[i];
     const Layout& l = layout_[i];
     double* r = r_.data() + l.residual_offset;
     const bool want = linearise && l.locals > 0;
     if (!res.cost->Evaluate(xs_.data() + l.block_offset, r, want ? jacs_.data() + l.block_offset : nullptr)) {
-      return std::numeric_limits<double>::infinity();
+      return false;
     }
     double s = 0.0;
     for (int k = 0; k < l.rows; ++k) s += r[k] * r[k];
     double rho[3] = {s, 1.0, 0.0};
     if (res.loss != nullptr) res.loss->Evaluate(s, rho);
-    if (!std::isfinite(rho[0])) return std::numeric_limits<double>::infinity();
+    if (!std::isfinite(rho[0])) return false;
     cost += 0.5 * rho[0];
     if (!want) continue;
     // The robust loss as a rescaled residual and Jacobian (Triggs et al.,
@@ -530,11 +703,10 @@ double OwnMinimiser::Evaluate(bool linearise) {
     }
     // Local dense Jacobian, rows x locals, column-major.
     const int m = l.rows, n = l.locals;
-    double* J = local_.data();
     const int* src = source_.data() + l.local_offset;
     const int* stride = stride_.data() + l.local_offset;
     for (int c = 0; c < n; ++c) {
-      const double* jc = jac_.data() + src[c];
+      const double* jc = jac + src[c];
       for (int row = 0; row < m; ++row) J[c * m + row] = jc[row * stride[c]];
     }
     Eigen::Map<Eigen::MatrixXd> Jm(J, m, n);
@@ -547,24 +719,35 @@ double OwnMinimiser::Evaluate(bool linearise) {
       Jm *= scale;
       rv *= scale / (1.0 - alpha_sq * s);
     }
-    const int* vars = vars_.data() + l.local_offset;
+    const int* vars = g_index_.data() + l.local_offset;
     const int* pairs = pairs_.data() + l.pair_offset;
     switch (m) {  // The solver's residual blocks have 1, 2, 5, 6 or 10 rows.
-      case 1: AddNormal<1>(J, r, n, vars, pairs, h, g_.data()); break;
-      case 2: AddNormal<2>(J, r, n, vars, pairs, h, g_.data()); break;
-      case 5: AddNormal<5>(J, r, n, vars, pairs, h, g_.data()); break;
-      case 6: AddNormal<6>(J, r, n, vars, pairs, h, g_.data()); break;
-      case 10: AddNormal<10>(J, r, n, vars, pairs, h, g_.data()); break;
-      default: AddNormal<0>(J, r, n, vars, pairs, h, g_.data(), m); break;
+      case 1:
+        AddNormal<1>(J, r, n, vars, pairs, h, g);
+        break;
+      case 2:
+        AddNormal<2>(J, r, n, vars, pairs, h, g);
+        break;
+      case 5:
+        AddNormal<5>(J, r, n, vars, pairs, h, g);
+        break;
+      case 6:
+        AddNormal<6>(J, r, n, vars, pairs, h, g);
+        break;
+      case 10:
+        AddNormal<10>(J, r, n, vars, pairs, h, g);
+        break;
+      default:
+        AddNormal<0>(J, r, n, vars, pairs, h, g, m);
+        break;
     }
   }
-  if (linearise) {
-    for (int v = 0; v < num_vars_; ++v) d2_[v] = std::clamp(h[h_outer_[v]], 1e-6, 1e32);
-  }
-  return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
+  part_cost_[part] = cost;
+  return true;
 }
 
 bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
+  Prewake();  // An evaluation follows the factorisation.
   // Damped in place; the diagonal is restored after.
   double* v = h_.data();
   for (int c = 0; c < num_vars_; ++c) {
@@ -606,6 +789,7 @@ Eigen::VectorXd OwnMinimiser::Dogleg(double radius, double* a, double* b) const 
 OwnMinimiser::Summary OwnMinimiser::Run() {
   Summary sum;
   Analyse();
+  if (o_.threads > 1 && !part_[1].empty()) worker_ = std::thread([this] { Work(); });
   double cost = Evaluate(true);
   sum.initial_cost = sum.final_cost = cost;
   if (!std::isfinite(cost)) {

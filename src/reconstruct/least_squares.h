@@ -50,6 +50,10 @@ class LeastSquaresProblem {
     Ordering ordering = Ordering::kKeys;
     Step step = Step::kDogleg;
     int max_iterations = 50;
+    // Threads evaluating the residuals and their normal equations (the own
+    // minimiser uses two at most: the residuals fall in two fixed parts by
+    // time, summed in the same order for any count).
+    int threads = 1;
     double function_tolerance = 1e-6;   // Stop when a step changes the cost by less than this fraction.
     double parameter_tolerance = 1e-7;  // ... or is shorter than this times |x|.
     double gradient_tolerance = 1e-10;  // ... or the gradient's largest entry is below this.

@@ -141,13 +141,15 @@ class RobustSolver {
   }
 
   // With threads >= 2 the two initial facings, when there are two, are
-  // solved side by side (each solve is sequential: the result is the same).
+  // solved side by side, and each later solve evaluates its residuals on
+  // two threads (the result is the same for any count).
   StatusOr<JointTrajectories3d> Run(ReconstructionReport* report, int threads = 1);
   // The full-rate solve from a solve of every k-th frame (`coarse`, already
   // run): its state interpolated in time, then stage 1 at the full rate with
   // the gait-cycle prior pulling towards the coarse solve's legs one cycle
   // away (unary, so J'J stays banded).
-  StatusOr<JointTrajectories3d> RunFromCoarse(const RobustSolver& coarse, int k, ReconstructionReport* report);
+  StatusOr<JointTrajectories3d> RunFromCoarse(const RobustSolver& coarse, int k, ReconstructionReport* report,
+                                              int threads = 1);
 
  private:
   Eigen::Vector3d Ray(int f, Joint j) const {  // World direction through the observed pixel.
@@ -263,6 +265,7 @@ class RobustSolver {
   // The cycle prior pulls towards the state's legs one cycle away (unary)
   // instead of linking the frames (the full-rate pass after a coarse one).
   bool cycle_toward_state_ = false;
+  int eval_threads_ = 1;      // For each solve's residuals (LeastSquaresProblem::Options::threads).
   bool coarse_pass_ = false;  // Solving every k-th frame, for a full-rate pass after.
   std::vector<unsigned char> well_seen_[2];  // Per leg and frame: at least 3 of its points seen.
 };
@@ -1191,7 +1194,8 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   so.step = stage == 0 && alt_ ? LeastSquaresProblem::Step::kLevenbergMarquardt : LeastSquaresProblem::Step::kDogleg;
   so.ordering = o_.factor_in_time_order ? LeastSquaresProblem::Ordering::kKeys
                                         : LeastSquaresProblem::Ordering::kMinimumDegree;
-  so.max_iterations = max_iterations > 0 ? max_iterations : o_.max_iterations;  // One solve is sequential (threads work across segments), so bytes never depend on them.
+  so.max_iterations = max_iterations > 0 ? max_iterations : o_.max_iterations;
+  so.threads = eval_threads_;  // Bytes never depend on them.
   // Relative change of the cost: 1e-3 for a stage-0 solve that compares no
   // facings (stage 1 refines all it found), 1e-4 for a coarse solve and the
   // full-rate pass that starts at its optimum, else 1e-5 (docs/benchmarks.md,
@@ -1299,7 +1303,8 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
 }
 
 StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const RobustSolver& coarse, int k,
-                                                           ReconstructionReport* report) {
+                                                          ReconstructionReport* report, int threads) {
+  eval_threads_ = threads;
   const State& c = coarse.state_;
   const int nc = coarse.n_;
   State& s = state_;
@@ -1347,6 +1352,7 @@ StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const RobustSolver& co
 
 StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, int threads) {
   Initialise();
+  eval_threads_ = threads;
   if (alt_ || in_.toe || in_.heel || o_.stance_slip_m_s > 0 || o_.cycle_sigma_deg > 0 || o_.thigh_sum_sigma_deg > 0 ||
       o_.foot_angle_sigma_deg > 0) {
     // Two facings (hips and knees disagree) are compared after
@@ -1356,6 +1362,8 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, in
     ReconstructionReport r = *report;
     double alt_cost = 0.0;
     std::thread alt_thread;
+    // Side by side, each solve evaluates on its own thread.
+    eval_threads_ = alt_ ? 1 : threads;
     if (alt_ && threads > 1) {
       alt_thread = std::thread([&] { alt_cost = BuildAndSolve(&*alt_, &r, 0, kFacingIterations); });
     }
@@ -1371,6 +1379,7 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, in
         *report = r;
       }
       alt_.reset();
+      eval_threads_ = threads;
       BuildAndSolve(&state_, report, 0);
     }
     UnbendKnees(&state_);
@@ -1417,7 +1426,7 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   ReconstructionReport coarse_report = *report;
   GAITLIFT_RETURN_IF_ERROR(coarse.Run(&coarse_report, threads).status());
   RobustSolver fine(in, options);
-  return fine.RunFromCoarse(coarse, k, report);
+  return fine.RunFromCoarse(coarse, k, report, threads);
 }
 
 }  // namespace gaitlift::reconstruct

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -147,7 +148,19 @@ struct Smooth {
   }
 };
 
-std::vector<std::array<double, 2>> SmoothTrack(Minimiser minimiser, int order) {
+// A common offset of every sample (a block all residuals share, as the
+// robust solver's globals are).
+struct OffsetData {
+  double z[2];
+  template <typename T>
+  bool operator()(const T* x, const T* offset, T* r) const {
+    for (int i = 0; i < 2; ++i) r[i] = x[i] + offset[i] - z[i];
+    return true;
+  }
+};
+
+std::vector<std::array<double, 2>> SmoothTrack(Minimiser minimiser, int order, int threads = 1,
+                                               std::array<double, 2>* offset = nullptr) {
   const int n = 200;
   std::vector<std::array<double, 2>> x(n, {0.0, 0.0});
   std::mt19937 rng(5);
@@ -155,7 +168,15 @@ std::vector<std::array<double, 2>> SmoothTrack(Minimiser minimiser, int order) {
   LeastSquaresProblem p;
   for (int t = 0; t < n; ++t) {
     const double z[2] = {std::cos(t * 0.05) + noise(rng), 0.5 * std::sin(t * 0.03) + noise(rng)};
-    p.AddResidualBlock(new ceres::AutoDiffCostFunction<Data, 2, 2>(new Data{{z[0], z[1]}}), nullptr, x[t].data());
+    if (offset != nullptr) {
+      p.AddResidualBlock(new ceres::AutoDiffCostFunction<OffsetData, 2, 2, 2>(new OffsetData{{z[0], z[1]}}), nullptr,
+                         x[t].data(), offset->data());
+    } else {
+      p.AddResidualBlock(new ceres::AutoDiffCostFunction<Data, 2, 2>(new Data{{z[0], z[1]}}), nullptr, x[t].data());
+    }
+  }
+  if (offset != nullptr) {  // The offset's mean over the track is held near zero.
+    p.AddResidualBlock(new ceres::AutoDiffCostFunction<Data, 2, 2>(new Data{{0.0, 0.0}}), nullptr, offset->data());
   }
   for (int t = 1; t + 1 < n; ++t) {
     p.AddResidualBlock(new ceres::AutoDiffCostFunction<Smooth, 2, 2, 2, 2>(new Smooth), nullptr, x[t - 1].data(),
@@ -170,8 +191,27 @@ std::vector<std::array<double, 2>> SmoothTrack(Minimiser minimiser, int order) {
   o.minimiser = minimiser;
   o.function_tolerance = 1e-12;
   o.parameter_tolerance = 1e-12;
+  o.threads = threads;
   EXPECT_EQ(p.Solve(o).termination, LeastSquaresProblem::Summary::Termination::kConvergence);
   return x;
+}
+
+// Two threads evaluate the two parts of the residuals, whose sums meet in
+// the same order for any count: the same bytes as one thread, with blocks
+// that both parts share (the track's middle, the common offset).
+TEST(LeastSquares, TwoThreadsGiveTheSameBytesAsOne) {
+  for (int order : {0, 1, 3}) {
+    std::array<double, 2> offset1{0.2, -0.1}, offset2 = offset1;
+    const auto one = SmoothTrack(Minimiser::kOwn, order, 1, &offset1);
+    const auto two = SmoothTrack(Minimiser::kOwn, order, 2, &offset2);
+    EXPECT_EQ(offset1, offset2) << "order " << order;
+    for (size_t t = 0; t < one.size(); ++t) EXPECT_EQ(one[t], two[t]) << "order " << order << " t " << t;
+    // And the optimum is Ceres's.
+    std::array<double, 2> offset_ref{0.2, -0.1};
+    const auto ref = SmoothTrack(Minimiser::kCeres, order, 1, &offset_ref);
+    EXPECT_NEAR(offset1[0], offset_ref[0], 1e-6);
+    EXPECT_NEAR(one[100][1], ref[100][1], 1e-6);
+  }
 }
 
 TEST(LeastSquares, ATimeSeriesGivesCeresOptimumInAnyVariableOrder) {
