@@ -1,13 +1,16 @@
 #include "least_squares.h"
 
 #include <suitesparse/amd.h>
+#include <suitesparse/camd.h>
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <thread>
 #include <utility>
@@ -15,6 +18,12 @@
 #include "sparse_cholesky.h"
 
 namespace gaitlift::reconstruct {
+namespace {
+// The factorisation in two parts and a separator (MinimumDegreeOrder): only
+// from this many variables, and with the separator at most 1/this of them.
+constexpr int kMinPartedVars = 600;
+constexpr int kMaxSeparatorShare = 8;
+}  // namespace
 
 LeastSquaresProblem::LeastSquaresProblem() = default;
 LeastSquaresProblem::~LeastSquaresProblem() = default;
@@ -149,7 +158,9 @@ class OwnMinimiser {
   void Analyse();
   // The blocks with free entries in AMD's order of the graph of blocks that
   // share a residual, numbered in `by_key` order; then the held blocks.
-  std::vector<int> MinimumDegreeOrder(const std::vector<int>& by_key) const;
+  // With two parts and a separator when they pay: `parts` gets the blocks
+  // in each part, which come first in the order (else 0, 0).
+  std::vector<int> MinimumDegreeOrder(const std::vector<int>& by_key, std::array<int, 2>* parts) const;
   // The cost at the blocks' current values; with `linearise`, also the
   // robustified Jacobian's J'J into h_ and J'r into g_. Infinity when a
   // cost function fails or gives a non-finite value.
@@ -162,7 +173,10 @@ class OwnMinimiser {
   // the first part also adds to into side entries (after H's, after g's),
   // summed in after both. The sums are the same for any number of threads.
   void Partition();
-  void Work();  // The second part's thread.
+  void Work();  // The second thread's loop.
+  // Runs `first` here and `second` on the second thread if there is one
+  // and it gets to it first, else here after `first`.
+  void RunBoth(const std::function<void()>& first, const std::function<void()>& second);
   void Gather(Eigen::VectorXd* x) const;
   void Scatter(const Eigen::VectorXd& x);
   // Solves (H + mu D^2) step = -g; false when the factorisation fails.
@@ -205,22 +219,27 @@ class OwnMinimiser {
   std::vector<double> jac1_, local1_;                 // The second part's scratch.
   double part_cost_[2] = {0, 0};
   bool part_ok_[2] = {true, true};
-  // The second part's thread, when the options give two. job_ counts the
-  // evaluations asked for; open_ is the one whose second part is still
-  // unclaimed (-1: none), taken by whichever thread gets to it first (the
-  // worker's wake-up can take longer than the first part); done_ counts
-  // the second parts the worker finished.
+  // The second thread, when the options give two. job_ counts the jobs
+  // asked for (RunBoth's second); open_ is the one still unclaimed (-1:
+  // none), taken by whichever thread gets to it first (the worker's
+  // wake-up can take longer than the first job); done_ counts the jobs
+  // the worker finished.
   // The worker blocks on signal_, raised for each job and, ahead of one,
   // when the factorisation starts (Prewake): it then spins until the job
   // comes, its wake-up hidden behind the factorisation.
   void Prewake();
   std::thread worker_;
-  std::atomic<int> job_{0}, open_{-1}, done_{0}, signal_{0};
-  bool job_linearise_ = false;
+  std::atomic<int> jobs_{0}, open_{-1}, done_{0}, signal_{0};
+  const std::function<void()>* job_ = nullptr;
+  SupernodalCholesky::RunBoth run_both_;  // RunBoth, for the factorisation's two parts.
+  // Of the factorisation's order: blocks in the first part, in the second
+  // (the separator's follow; 0, 0: one part).
+  int order_parts_[2] = {0, 0};
+  int part_vars_[2] = {0, 0};  // The factorisation's parts end at these variables (SupernodalCholesky::Analyse).
   std::atomic<bool> stop_{false};
 };
 
-std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key) const {
+std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key, std::array<int, 2>* parts) const {
   const std::vector<LeastSquaresProblem::Block>& blocks = p_.blocks_;
   std::vector<int> node(blocks.size(), -1), block_of;
   for (int b : by_key) {
@@ -247,14 +266,78 @@ std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key
   }
   std::vector<int> order;
   std::vector<int> perm(n);
+  // Two parts by time and a separator (nested dissection's first level,
+  // SupernodalCholesky): the earlier and later halves of the keyed blocks,
+  // less those of the earlier half that share a residual with the later,
+  // which join the unkeyed blocks in the separator. Only where the
+  // separator stays small (not where links a gait cycle apart cross the
+  // middle) and the problem is large enough for two threads to pay.
+  std::vector<int> part(n, 2);
+  {
+    std::vector<double> keys;
+    for (int i = 0; i < n; ++i) {
+      if (std::isfinite(blocks[block_of[i]].key)) keys.push_back(blocks[block_of[i]].key);
+    }
+    if (keys.size() >= 2) {
+      const auto mid = keys.begin() + static_cast<long>(keys.size() / 2);
+      std::nth_element(keys.begin(), mid, keys.end());
+      const double split = *mid;
+      for (int i = 0; i < n; ++i) {
+        const double key = blocks[block_of[i]].key;
+        if (std::isfinite(key)) part[i] = key < split ? 0 : 1;
+      }
+      // The blocks of either half that share a residual with the other
+      // half: the side with fewer variables goes to the separator (a
+      // heading window of the later half spans frames of the earlier).
+      std::vector<unsigned char> boundary(n, 0);
+      int boundary_vars[2] = {0, 0};
+      for (int i = 0; i < n; ++i) {
+        if (part[i] == 2) continue;
+        for (int q = ap[i]; q < ap[i + 1]; ++q) {
+          if (part[ai[q]] == 1 - part[i]) {
+            boundary[i] = 1;
+            boundary_vars[part[i]] += blocks[block_of[i]].size - static_cast<int>(blocks[block_of[i]].fixed.size());
+            break;
+          }
+        }
+      }
+      const int side = boundary_vars[1] < boundary_vars[0] ? 1 : 0;
+      for (int i = 0; i < n; ++i) {
+        if (boundary[i] && part[i] == side) part[i] = 2;
+      }
+    }
+    int vars[3] = {0, 0, 0};
+    for (int i = 0; i < n; ++i)
+      vars[part[i]] += blocks[block_of[i]].size - static_cast<int>(blocks[block_of[i]].fixed.size());
+    const int total = vars[0] + vars[1] + vars[2];
+    if (total < kMinPartedVars || vars[0] == 0 || vars[1] == 0 || vars[2] * kMaxSeparatorShare > total) {
+      std::fill(part.begin(), part.end(), 2);
+    }
+  }
+  const bool parted = std::find(part.begin(), part.end(), 0) != part.end();
   double control[AMD_CONTROL], info[AMD_INFO];
-  amd_defaults(control);
   // AMD postorders its elimination tree, so a block's later neighbours stay
-  // close and the factor's supernodes stay wide.
-  if (n > 0 && amd_order(n, ap.data(), ai.data(), perm.data(), control, info) == AMD_OK) {
+  // close and the factor's supernodes stay wide; CAMD does too, within
+  // each constraint set (the parts, then the separator).
+  bool ordered = false;
+  if (parted) {
+    double camd_control[CAMD_CONTROL], camd_info[CAMD_INFO];
+    camd_defaults(camd_control);
+    ordered = camd_order(n, ap.data(), ai.data(), perm.data(), camd_control, camd_info, part.data()) == CAMD_OK;
+  } else if (n > 0) {
+    amd_defaults(control);
+    ordered = amd_order(n, ap.data(), ai.data(), perm.data(), control, info) == AMD_OK;
+  }
+  if (ordered) {
     for (int k : perm) order.push_back(block_of[k]);
   } else {
     order = block_of;
+  }
+  *parts = {0, 0};
+  if (parted && ordered) {
+    for (int k : perm) {
+      if (part[k] < 2) ++(*parts)[part[k]];
+    }
   }
   for (int b : by_key) {
     if (node[b] < 0) order.push_back(b);
@@ -268,7 +351,8 @@ void OwnMinimiser::Analyse() {
   std::vector<int> order(nblocks);
   for (int i = 0; i < nblocks; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return blocks[a].key < blocks[b].key; });
-  if (o_.ordering == LeastSquaresProblem::Ordering::kMinimumDegree) order = MinimumDegreeOrder(order);
+  std::array<int, 2> parts{0, 0};
+  if (o_.ordering == LeastSquaresProblem::Ordering::kMinimumDegree) order = MinimumDegreeOrder(order, &parts);
   free_.assign(nblocks, 0);
   for (int i : order) {
     LeastSquaresProblem::Block& b = blocks[i];
@@ -277,6 +361,14 @@ void OwnMinimiser::Analyse() {
     b.first_var = num_vars_;
     free_[i] = b.size - static_cast<int>(b.fixed.size());
     num_vars_ += free_[i];
+  }
+  // The order's first parts[0] blocks, then parts[1], are the factorisation's parts.
+  part_vars_[0] = part_vars_[1] = 0;
+  if (parts[0] > 0 && parts[1] > 0) {
+    part_vars_[0] = blocks[order[parts[0]]].first_var;
+    part_vars_[1] = parts[0] + parts[1] < nblocks && blocks[order[parts[0] + parts[1]]].first_var >= 0
+                        ? blocks[order[parts[0] + parts[1]]].first_var
+                        : num_vars_;
   }
   // Per block: its first variable, and which of its entries are free.
   std::vector<int> first(nblocks);
@@ -523,6 +615,28 @@ OwnMinimiser::~OwnMinimiser() {
   }
 }
 
+void OwnMinimiser::RunBoth(const std::function<void()>& first, const std::function<void()>& second) {
+  if (!worker_.joinable()) {
+    first();
+    second();
+    return;
+  }
+  job_ = &second;
+  const int done = done_.load();
+  const int job = jobs_.load() + 1;
+  open_.store(job);
+  jobs_.store(job);
+  signal_.fetch_add(1);
+  signal_.notify_one();
+  first();
+  int expected = job;
+  if (open_.compare_exchange_strong(expected, -1)) {
+    second();
+  } else {
+    done_.wait(done);
+  }
+}
+
 void OwnMinimiser::Prewake() {
   if (!worker_.joinable()) return;
   signal_.fetch_add(1);
@@ -537,7 +651,7 @@ void OwnMinimiser::Work() {
     // Spin for the job (a few ms: the rest of a factorisation, or the next
     // evaluation right after this one), then block again.
     for (int spin = 0; spin < 200000 && !stop_; ++spin) {
-      const int job = job_.load();
+      const int job = jobs_.load();
       if (job == seen) {
 #if defined(__x86_64__) || defined(__i386__)
         __builtin_ia32_pause();
@@ -547,7 +661,7 @@ void OwnMinimiser::Work() {
       seen = job;
       int expected = job;
       if (open_.compare_exchange_strong(expected, -1)) {  // Else the first part's thread took it.
-        part_ok_[1] = EvaluatePart(1, job_linearise_);
+        (*job_)();
         done_.fetch_add(1);
         done_.notify_one();
       }
@@ -639,25 +753,7 @@ double OwnMinimiser::Evaluate(bool linearise) {
     std::fill(h_.begin(), h_.end(), 0.0);
     std::fill(gbuf_.begin(), gbuf_.end(), 0.0);
   }
-  if (worker_.joinable()) {
-    job_linearise_ = linearise;
-    const int done = done_.load();
-    const int job = job_.load() + 1;
-    open_.store(job);
-    job_.store(job);
-    signal_.fetch_add(1);
-    signal_.notify_one();
-    part_ok_[0] = EvaluatePart(0, linearise);
-    int expected = job;
-    if (open_.compare_exchange_strong(expected, -1)) {
-      part_ok_[1] = EvaluatePart(1, linearise);
-    } else {
-      done_.wait(done);
-    }
-  } else {
-    part_ok_[0] = EvaluatePart(0, linearise);
-    part_ok_[1] = part_ok_[0] && EvaluatePart(1, linearise);
-  }
+  RunBoth([&] { part_ok_[0] = EvaluatePart(0, linearise); }, [&] { part_ok_[1] = EvaluatePart(1, linearise); });
   if (!part_ok_[0] || !part_ok_[1]) return std::numeric_limits<double>::infinity();
   const double cost = part_cost_[0] + part_cost_[1];
   if (linearise) {
@@ -755,11 +851,11 @@ bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
     v[h_outer_[c]] += mu * d2_[c];
   }
   if (!analysed_) {
-    cholesky_.Analyse(num_vars_, h_outer_.data(), h_inner_.data());
+    cholesky_.Analyse(num_vars_, h_outer_.data(), h_inner_.data(), part_vars_[0], part_vars_[1]);
     analysed_ = true;
   }
   *step = -g_;
-  const bool ok = cholesky_.FactoriseAndSolve(v, step);
+  const bool ok = cholesky_.FactoriseAndSolve(v, step, worker_.joinable() ? &run_both_ : nullptr);
   for (int c = 0; c < num_vars_; ++c) v[h_outer_[c]] = diag_values_[c];
   return ok && step->allFinite();
 }
@@ -789,7 +885,12 @@ Eigen::VectorXd OwnMinimiser::Dogleg(double radius, double* a, double* b) const 
 OwnMinimiser::Summary OwnMinimiser::Run() {
   Summary sum;
   Analyse();
-  if (o_.threads > 1 && !part_[1].empty()) worker_ = std::thread([this] { Work(); });
+  if (o_.threads > 1 && !part_[1].empty()) {
+    worker_ = std::thread([this] { Work(); });
+    run_both_ = [this](const std::function<void()>& first, const std::function<void()>& second) {
+      RunBoth(first, second);
+    };
+  }
   double cost = Evaluate(true);
   sum.initial_cost = sum.final_cost = cost;
   if (!std::isfinite(cost)) {

@@ -14,7 +14,7 @@ constexpr int kMaxWidth = 32;
 constexpr long long kZeroNumerator = 1, kZeroDenominator = 5;
 }  // namespace
 
-void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner) {
+void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner, int a, int b) {
   n_ = n;
   outer_ = outer;
   inner_ = inner;
@@ -86,6 +86,16 @@ void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner) {
     std::sort(cols.begin() + static_cast<long>(begin), cols.end());
     col_start[j + 1] = static_cast<int>(cols.size());
   }
+  // Two parts only if no column of L in the first reaches the second.
+  bool parts = 0 < a && a < b && b <= n;
+  for (int j = 0; parts && j < a; ++j) {
+    for (int p = col_start[j]; p < col_start[j + 1]; ++p) {
+      if (cols[p] >= a && cols[p] < b) {
+        parts = false;
+        break;
+      }
+    }
+  }
   // Supernodes: runs of columns each the parent of the one before, merged
   // while the zeros they then store stay a small part of the panel
   // (relaxed amalgamation; exact structures here give runs of ~2 columns,
@@ -96,7 +106,7 @@ void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner) {
   long long true_entries = 0;
   for (int j = 0; j < n; ++j) {
     bool joins = false;
-    if (j > 0 && parent[j - 1] == j) {
+    if (j > 0 && parent[j - 1] == j && !(parts && (j == a || j == b))) {  // Not across a part's end.
       const int f = first_.back(), w = j - f + 1;
       const long long m = (j - f) + count(j);           // Rows: f .. j - 1, then column j's.
       const long long panel = m * w - static_cast<long long>(w) * (w - 1) / 2;  // Its lower trapezoid.
@@ -124,57 +134,102 @@ void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner) {
     panel_start_[s + 1] = panel_start_[s] + m * w;
   }
   panel_.reset(new double[static_cast<size_t>(panel_start_[ns])]);
-  relative_.assign(n, 0);
-  head_.assign(ns, -1);
+  part_end_[0] = parts ? of_column_[a] : 0;
+  part_end_[1] = parts ? (b < n ? of_column_[b] : ns) : 0;
+  separator_ = parts ? b : 0;
+  separator_row_.assign(ns, 0);
+  for (int s = 0; s < part_end_[1]; ++s) {
+    const int* rs = rows_.data() + row_start_[s];
+    const int m = row_start_[s + 1] - row_start_[s];
+    separator_row_[s] = static_cast<int>(std::lower_bound(rs, rs + m, separator_) - rs);
+  }
+  for (int part = 0; part < 2; ++part) {
+    relative_[part].assign(n, 0);
+    head_[part].assign(ns, -1);
+    forward_separator_[part].assign(n - separator_, 0.0);
+  }
   next_.assign(ns, -1);
   cursor_.assign(ns, 0);
 }
 
-bool SupernodalCholesky::FactoriseAndSolve(const double* values, Eigen::VectorXd* b) {
-  if (!Factorise(values, b->data())) return false;
-  for (int s = num_supernodes() - 1; s >= 0; --s) Backward(s, b->data());
+bool SupernodalCholesky::FactoriseAndSolve(const double* values, Eigen::VectorXd* b, const RunBoth* both) {
+  if (!Factorise(values, b->data(), both)) return false;
+  BackwardAll(b->data(), both);
   return true;
 }
 
-bool SupernodalCholesky::Factorise(const double* values, double* forward) {
+bool SupernodalCholesky::Factorise(const double* values, double* forward, const RunBoth* both) {
+  for (int part = 0; part < 2; ++part) std::fill(head_[part].begin(), head_[part].end(), -1);
+  if (has_parts()) {
+    bool ok[2] = {true, true};
+    const std::function<void()> first = [&] { ok[0] = FactoriseRange(0, part_end_[0], 0, values, forward); };
+    const std::function<void()> second = [&] {
+      ok[1] = FactoriseRange(part_end_[0], part_end_[1], 1, values, forward);
+    };
+    if (both != nullptr) {
+      (*both)(first, second);
+    } else {
+      first();
+      second();
+    }
+    if (!ok[0] || !ok[1]) return false;
+    if (forward != nullptr) {  // The parts' products for the separator's rows, the first's then the second's.
+      for (int part = 0; part < 2; ++part) {
+        for (int i = separator_; i < n_; ++i) forward[i] -= forward_separator_[part][i - separator_];
+      }
+    }
+  }
+  return FactoriseRange(part_end_[1], num_supernodes(), 2, values, forward);
+}
+
+bool SupernodalCholesky::FactoriseRange(int begin, int end, int part, const double* values, double* forward) {
   using Panel = Eigen::Map<Eigen::MatrixXd>;
-  const int ns = num_supernodes();
-  std::fill(head_.begin(), head_.end(), -1);
-  for (int s = 0; s < ns; ++s) {
+  const int own = part == 2 ? 0 : part;  // Scratch and the list new updates go to.
+  std::vector<int>& relative = relative_[own];
+  std::vector<double>& update = update_[own];
+  std::vector<int>& head = head_[own];
+  if (forward != nullptr && part < 2) {
+    std::fill(forward_separator_[part].begin(), forward_separator_[part].end(), 0.0);
+  }
+  for (int s = begin; s < end; ++s) {
     const int f = first_[s], l = first_[s + 1], w = l - f;
     const int* rs = rows_.data() + row_start_[s];
     const int m = row_start_[s + 1] - row_start_[s];
     double* p = panel_.get() + panel_start_[s];
     std::fill(p, p + static_cast<long long>(m) * w, 0.0);
-    for (int i = 0; i < m; ++i) relative_[rs[i]] = i;
+    for (int i = 0; i < m; ++i) relative[rs[i]] = i;
     for (int c = 0; c < w; ++c) {
-      for (int q = outer_[f + c]; q < outer_[f + c + 1]; ++q) p[relative_[inner_[q]] + c * m] = values[q];
+      for (int q = outer_[f + c]; q < outer_[f + c + 1]; ++q) p[relative[inner_[q]] + c * m] = values[q];
     }
-    // Updates from the supernodes below whose rows reach these columns.
-    for (int d = head_[s]; d != -1;) {
-      const int next = next_[d];
-      const int* rd = rows_.data() + row_start_[d];
-      const int md = row_start_[d + 1] - row_start_[d], wd = first_[d + 1] - first_[d];
-      const int begin = cursor_[d];
-      int end = begin;
-      while (end < md && rd[end] < l) ++end;
-      const int below = md - begin, across = end - begin;
-      const Panel pd(panel_.get() + panel_start_[d], md, wd);
-      update_.resize(static_cast<size_t>(below) * across);
-      Panel u(update_.data(), below, across);
-      u.noalias() = pd.block(begin, 0, below, wd) * pd.block(begin, 0, across, wd).transpose();
-      for (int k = 0; k < across; ++k) {
-        double* col = p + static_cast<long long>(rd[begin + k] - f) * m;
-        const double* uk = update_.data() + static_cast<long long>(k) * below;
-        for (int i = k; i < below; ++i) col[relative_[rd[begin + i]]] -= uk[i];
+    // Updates from the supernodes below whose rows reach these columns (in
+    // the separator: the first part's, then the second's, then its own).
+    for (int list = 0; list < (part == 2 ? 2 : 1); ++list) {
+      std::vector<int>& from = head_[part == 2 ? list : own];
+      for (int d = from[s]; d != -1;) {
+        const int next = next_[d];
+        const int* rd = rows_.data() + row_start_[d];
+        const int md = row_start_[d + 1] - row_start_[d], wd = first_[d + 1] - first_[d];
+        const int first = cursor_[d];
+        int last = first;
+        while (last < md && rd[last] < l) ++last;
+        const int below = md - first, across = last - first;
+        const Panel pd(panel_.get() + panel_start_[d], md, wd);
+        update.resize(static_cast<size_t>(below) * across);
+        Panel u(update.data(), below, across);
+        u.noalias() = pd.block(first, 0, below, wd) * pd.block(first, 0, across, wd).transpose();
+        for (int k = 0; k < across; ++k) {
+          double* col = p + static_cast<long long>(rd[first + k] - f) * m;
+          const double* uk = update.data() + static_cast<long long>(k) * below;
+          for (int i = k; i < below; ++i) col[relative[rd[first + i]]] -= uk[i];
+        }
+        cursor_[d] = last;
+        if (last < md) {
+          const int t = of_column_[rd[last]];
+          next_[d] = head[t];
+          head[t] = d;
+        }
+        d = next;
       }
-      cursor_[d] = end;
-      if (end < md) {
-        const int t = of_column_[rd[end]];
-        next_[d] = head_[t];
-        head_[t] = d;
-      }
-      d = next;
     }
     Panel ps(p, m, w);
     Eigen::Ref<Eigen::MatrixXd> top = ps.topRows(w);
@@ -184,23 +239,57 @@ bool SupernodalCholesky::Factorise(const double* values, double* forward) {
       ps.topRows(w).triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(ps.bottomRows(m - w));
       cursor_[s] = w;
       const int t = of_column_[rs[w]];
-      next_[s] = head_[t];
-      head_[t] = s;
+      next_[s] = head[t];
+      head[t] = s;
     }
-    if (forward != nullptr) Forward(s, forward);
+    if (forward != nullptr) {
+      Forward(s, forward, part < 2 ? forward_separator_[part].data() : nullptr);
+    }
   }
   return true;
 }
 
-void SupernodalCholesky::Forward(int s, double* b) const {
+void SupernodalCholesky::Forward(int s, double* b, double* separator) const {
   const int f = first_[s], w = first_[s + 1] - f;
   const int* rs = rows_.data() + row_start_[s];
   const int m = row_start_[s + 1] - row_start_[s];
+  const int split = separator != nullptr ? std::max(separator_row_[s], w) : m;  // Rows from here: the separator's.
   const double* p = panel_.get() + panel_start_[s];
   for (int c = 0; c < w; ++c) {  // Column by column.
     const double* col = p + static_cast<long long>(c) * m;
     const double y = b[f + c] /= col[c];
-    for (int i = c + 1; i < m; ++i) b[rs[i]] -= col[i] * y;
+    for (int i = c + 1; i < split; ++i) b[rs[i]] -= col[i] * y;
+    for (int i = split; i < m; ++i) separator[rs[i] - separator_] += col[i] * y;
+  }
+}
+
+void SupernodalCholesky::ForwardAll(double* b) const {
+  std::vector<double> separator[2];
+  for (int part = 0; part < 2 && has_parts(); ++part) {
+    separator[part].assign(n_ - separator_, 0.0);
+    for (int s = part == 0 ? 0 : part_end_[0]; s < part_end_[part]; ++s) Forward(s, b, separator[part].data());
+  }
+  for (int part = 0; part < 2 && has_parts(); ++part) {
+    for (int i = separator_; i < n_; ++i) b[i] -= separator[part][i - separator_];
+  }
+  for (int s = part_end_[1]; s < num_supernodes(); ++s) Forward(s, b, nullptr);
+}
+
+void SupernodalCholesky::BackwardAll(double* b, const RunBoth* both) const {
+  for (int s = num_supernodes() - 1; s >= part_end_[1]; --s) Backward(s, b);
+  if (!has_parts()) return;
+  // Each part reads the separator's entries and writes its own.
+  const std::function<void()> first = [&] {
+    for (int s = part_end_[0] - 1; s >= 0; --s) Backward(s, b);
+  };
+  const std::function<void()> second = [&] {
+    for (int s = part_end_[1] - 1; s >= part_end_[0]; --s) Backward(s, b);
+  };
+  if (both != nullptr) {
+    (*both)(first, second);
+  } else {
+    first();
+    second();
   }
 }
 
@@ -225,9 +314,8 @@ void SupernodalCholesky::Backward(int s, double* b) const {
 }
 
 void SupernodalCholesky::Solve(Eigen::VectorXd* x) const {
-  const int ns = num_supernodes();
-  for (int s = 0; s < ns; ++s) Forward(s, x->data());
-  for (int s = ns - 1; s >= 0; --s) Backward(s, x->data());
+  ForwardAll(x->data());
+  BackwardAll(x->data(), nullptr);
 }
 
 }  // namespace gaitlift::reconstruct

@@ -7,9 +7,17 @@
 // in Ng & Peyton, Block sparse Cholesky algorithms on advanced uniprocessor
 // computers, SIAM J. Sci. Comput. 14, 1993). The matrix comes in the order
 // it is to be factorised in (the minimiser orders its variables by time).
+//
+// It may come in two parts and a separator: columns [0, a) and [a, b)
+// share no entry, and the rest follow (nested dissection's first level).
+// Then neither part's columns of L reach the other's, the two are
+// factorised (and their triangular solves done) independently, side by
+// side when the caller has a second thread, and the separator after them.
+// The arithmetic is the same either way.
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -17,26 +25,42 @@ namespace gaitlift::reconstruct {
 
 class SupernodalCholesky {
  public:
+  // Runs two independent jobs, the second on another thread when there is
+  // one, and returns when both are done.
+  using RunBoth = std::function<void(const std::function<void()>&, const std::function<void()>&)>;
+
   // The pattern of A's lower triangle, compressed columns: column j holds
-  // rows >= j in increasing order, the diagonal first.
-  void Analyse(int n, const int* outer, const int* inner);
-  // L L' = A for values on that pattern; false when A is not positive definite.
-  bool Factorise(const double* values) { return Factorise(values, nullptr); }
+  // rows >= j in increasing order, the diagonal first. With 0 < a < b <= n,
+  // columns [0, a) and [a, b) are two parts that share no entry (checked:
+  // if they do, the matrix is taken as one).
+  void Analyse(int n, const int* outer, const int* inner, int a = 0, int b = 0);
+  // L L' = A for values on that pattern; false when A is not positive
+  // definite. `both` (may be null) runs the two parts.
+  bool Factorise(const double* values, const RunBoth* both = nullptr) { return Factorise(values, nullptr, both); }
   // x = A^-1 b, in place.
   void Solve(Eigen::VectorXd* b) const;
   // Both at once, b = A^-1 b in place (b is left undefined when false): L y = b
   // is solved panel by panel as each is factorised, while the panel is still
   // in cache, instead of in a second pass over all of L. The same arithmetic
   // in the same order as Factorise then Solve.
-  bool FactoriseAndSolve(const double* values, Eigen::VectorXd* b);
+  bool FactoriseAndSolve(const double* values, Eigen::VectorXd* b, const RunBoth* both = nullptr);
 
   int num_supernodes() const { return static_cast<int>(first_.size()) - 1; }
   long long nonzeros() const { return panel_start_.empty() ? 0 : panel_start_.back(); }  // Stored entries of L (panels).
+  bool has_parts() const { return part_end_[0] > 0; }
 
  private:
-  bool Factorise(const double* values, double* forward);
-  void Forward(int s, double* b) const;   // L y = b for supernode s's columns (after those before it).
+  bool Factorise(const double* values, double* forward, const RunBoth* both);
+  // Supernodes [begin, end) of part `part` (0 or 1), or of the separator
+  // (part 2, after both parts: their updates come from both lists).
+  bool FactoriseRange(int begin, int end, int part, const double* values, double* forward);
+  // L y = b for supernode s's columns (after those before it); a part's
+  // products for the separator's rows are added up in `separator` instead.
+  void Forward(int s, double* b, double* separator) const;
   void Backward(int s, double* b) const;  // L' x = y for them (after those after it).
+  // Forward for the parts then the separator's rows, on one thread.
+  void ForwardAll(double* b) const;
+  void BackwardAll(double* b, const RunBoth* both) const;
 
   int n_ = 0;
   const int* outer_ = nullptr;  // A's pattern (the caller keeps it).
@@ -47,9 +71,16 @@ class SupernodalCholesky {
   std::vector<int> rows_;       // Its own columns first, then the rows below, increasing.
   std::vector<long long> panel_start_;  // Its dense panel (rows x columns, column-major) in panel_.
   std::unique_ptr<double[]> panel_;  // Not initialised: Factorise fills each panel before use.
-  // Scratch for Factorise.
-  std::vector<int> relative_, head_, next_, cursor_;
-  std::vector<double> update_;
+  // The parts: supernodes [0, part_end_[0]), [part_end_[0], part_end_[1]),
+  // then the separator's, whose columns start at separator_ (all 0: one
+  // part, the separator's).
+  int part_end_[2] = {0, 0};
+  int separator_ = 0;
+  std::vector<int> separator_row_;  // Per supernode: its first row in the separator (a part's, else 0).
+  // Scratch for Factorise, per part (the separator's is part 0's); head_
+  // lists the supernodes with updates due for each, one list per part.
+  std::vector<int> relative_[2], head_[2], next_, cursor_;
+  std::vector<double> update_[2], forward_separator_[2];
 };
 
 }  // namespace gaitlift::reconstruct

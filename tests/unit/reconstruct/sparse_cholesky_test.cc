@@ -1,13 +1,16 @@
 // The supernodal Cholesky against Eigen's dense one on sparse symmetric
 // positive definite matrices shaped like the solver's (a band, scattered
-// links, dense last rows), and its refusal of an indefinite one.
+// links, dense last rows; two parts and a separator), and its refusal of an
+// indefinite one.
 #include "sparse_cholesky.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SparseCore>
+#include <functional>
 #include <random>
+#include <thread>
 #include <vector>
 
 namespace gaitlift::reconstruct {
@@ -72,6 +75,54 @@ TEST(SupernodalCholesky, SolvesLikeADenseCholesky) {
       for (int i = 0; i < n; ++i) ASSERT_EQ(fused[i], x[i]) << "n " << n << " entry " << i;
     }
   }
+}
+
+// Two bands that share no entry, then a few dense last rows (a separator):
+// the parts are factorised apart, on two threads or one, to the same bits,
+// and to a dense Cholesky's solution.
+TEST(SupernodalCholesky, TwoPartsAndASeparatorSolveAlikeOnTwoThreads) {
+  const int a = 150, b = 290, n = 300;
+  Eigen::MatrixXd m = MakeMatrix(n, 10, 0, 10, 7);
+  for (int i = a; i < b; ++i) {
+    for (int j = 0; j < a; ++j) m(i, j) = m(j, i) = 0.0;  // No entry between the parts.
+  }
+  const Lower l(m);
+  const Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  const Eigen::VectorXd expected = m.llt().solve(rhs);
+  const SupernodalCholesky::RunBoth threads = [](const std::function<void()>& first,
+                                                 const std::function<void()>& second) {
+    std::thread t(second);
+    first();
+    t.join();
+  };
+  SupernodalCholesky parted, whole;
+  parted.Analyse(n, l.outer.data(), l.inner.data(), a, b);
+  whole.Analyse(n, l.outer.data(), l.inner.data());
+  EXPECT_TRUE(parted.has_parts());
+  EXPECT_FALSE(whole.has_parts());
+  Eigen::VectorXd one = rhs, two = rhs, apart = rhs, plain = rhs;
+  ASSERT_TRUE(parted.FactoriseAndSolve(l.values.data(), &one));
+  ASSERT_TRUE(parted.FactoriseAndSolve(l.values.data(), &two, &threads));
+  ASSERT_TRUE(parted.Factorise(l.values.data(), &threads));
+  parted.Solve(&apart);
+  ASSERT_TRUE(whole.FactoriseAndSolve(l.values.data(), &plain));
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(one[i], two[i]) << i;
+    ASSERT_EQ(one[i], apart[i]) << i;
+  }
+  EXPECT_LT((one - expected).lpNorm<Eigen::Infinity>(), 1e-10 * (1.0 + expected.lpNorm<Eigen::Infinity>()));
+  EXPECT_LT((plain - expected).lpNorm<Eigen::Infinity>(), 1e-10 * (1.0 + expected.lpNorm<Eigen::Infinity>()));
+  // Parts that do share an entry are taken as one matrix.
+  Eigen::MatrixXd touching = m;
+  touching(a + 5, 3) = touching(3, a + 5) = 0.1;
+  const Lower lt(touching);
+  SupernodalCholesky t;
+  t.Analyse(n, lt.outer.data(), lt.inner.data(), a, b);
+  EXPECT_FALSE(t.has_parts());
+  Eigen::VectorXd x = rhs;
+  ASSERT_TRUE(t.FactoriseAndSolve(lt.values.data(), &x, &threads));
+  const Eigen::VectorXd xt = touching.llt().solve(rhs);
+  EXPECT_LT((x - xt).lpNorm<Eigen::Infinity>(), 1e-10 * (1.0 + xt.lpNorm<Eigen::Infinity>()));
 }
 
 TEST(SupernodalCholesky, RefusesAnIndefiniteMatrix) {
