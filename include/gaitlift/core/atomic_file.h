@@ -13,8 +13,9 @@ namespace gaitlift {
 
 // Writes `content` to `path` atomically: the bytes go into an unnamed file in
 // the target's folder (O_TMPFILE where the file system has it, else a hidden
-// temporary that is removed on failure), are flushed to disk, and then replace
-// `path` in one rename.
+// temporary that is removed on failure) and then replace `path` in one
+// rename. Like most converters it does not force them to disk (no fsync):
+// after a power cut, not a kill, the newest output may be missing or empty.
 Status WriteFileAtomically(const std::string& path, std::string_view content);
 
 // Several outputs written as one: all temporaries first, then the renames.
