@@ -14,9 +14,22 @@ option(GAITLIFT_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(GAITLIFT_BUILD_PYTHON "Build the Python bindings (pybind11)" ON)
 set(GAITLIFT_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
 option(GAITLIFT_WERROR "Treat warnings as errors" OFF)
+option(GAITLIFT_NATIVE "Optimise for this machine's processor (-march=native); OFF for a binary that runs on any x86-64" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/scripts/cmake)
 include(GaitliftHelpers)
+
+# The solver's dense kernels (Eigen's products, the normal equations' sums)
+# take this processor's vector instructions: AVX2 and FMA here, 9 % off the
+# loops' and turns' wall time and 8-10 % off the treadmill's
+# (docs/benchmarks.md).
+if(GAITLIFT_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native GAITLIFT_HAS_MARCH_NATIVE)
+  if(GAITLIFT_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -60,7 +73,7 @@ endif()
 
 message(STATUS "gaitlift ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, tests ${GAITLIFT_BUILD_TESTS}, "
                "benchmarks ${GAITLIFT_BUILD_BENCHMARKS}, fuzzers ${GAITLIFT_BUILD_FUZZERS}, "
-               "sanitize '${GAITLIFT_SANITIZE}', werror ${GAITLIFT_WERROR}")
+               "sanitize '${GAITLIFT_SANITIZE}', werror ${GAITLIFT_WERROR}, native ${GAITLIFT_NATIVE}")
 if(EXISTS "${GAITLIFT_SHARED_DIR}/data")
   message(STATUS "gaitlift: shared data at ${GAITLIFT_SHARED_DIR}")
 else()

@@ -5,6 +5,11 @@ set(_gaitlift_warnings -Wall -Wextra -Wpedantic)
 # at -O2 (GCC bug 105329, fixed in GCC 13); they are not in our code.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   list(APPEND _gaitlift_warnings -Wno-restrict)
+  # With AVX (GAITLIFT_NATIVE) it also reports -Warray-bounds inside Eigen's
+  # umeyama, on a packet load the size checks above it never reach.
+  if(GAITLIFT_NATIVE)
+    list(APPEND _gaitlift_warnings -Wno-array-bounds)
+  endif()
 endif()
 if(GAITLIFT_WERROR)
   list(APPEND _gaitlift_warnings -Werror)

@@ -208,7 +208,10 @@ class OwnMinimiser {
   std::vector<const double*> xs_;
   std::vector<double*> jacs_;
   // Scratch.
-  std::vector<double> r_, jac_, local_;
+  // Aligned (Eigen's allocator): Eigen's vector kernels on them must not
+  // round by where the heap put them (sparse_cholesky.h, panel_).
+  using AlignedVector = std::vector<double, Eigen::aligned_allocator<double>>;
+  AlignedVector r_, jac_, local_;
   // The two parts (Partition): their residuals, where each local column's
   // J'r goes in gbuf_ (g, then the side entries), and the side entries to
   // sum in (into H's values, into g).
@@ -216,7 +219,7 @@ class OwnMinimiser {
   std::vector<int> g_index_;
   std::vector<double> gbuf_;
   std::vector<std::pair<int, int>> h_side_, g_side_;  // (entry, side entry)
-  std::vector<double> jac1_, local1_;                 // The second part's scratch.
+  AlignedVector jac1_, local1_;                       // The second part's scratch.
   double part_cost_[2] = {0, 0};
   bool part_ok_[2] = {true, true};
   // The second thread, when the options give two. job_ counts the jobs

@@ -133,7 +133,8 @@ void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner, int 
     const long long m = row_start_[s + 1] - row_start_[s], w = last + 1 - f;
     panel_start_[s + 1] = panel_start_[s] + m * w;
   }
-  panel_.reset(new double[static_cast<size_t>(panel_start_[ns])]);
+  const size_t panel_bytes = (static_cast<size_t>(panel_start_[ns]) * sizeof(double) + 63) / 64 * 64;
+  panel_.reset(static_cast<double*>(std::aligned_alloc(64, std::max<size_t>(panel_bytes, 64))));
   part_end_[0] = parts ? of_column_[a] : 0;
   part_end_[1] = parts ? (b < n ? of_column_[b] : ns) : 0;
   separator_ = parts ? b : 0;
@@ -186,7 +187,7 @@ bool SupernodalCholesky::FactoriseRange(int begin, int end, int part, const doub
   using Panel = Eigen::Map<Eigen::MatrixXd>;
   const int own = part == 2 ? 0 : part;  // Scratch and the list new updates go to.
   std::vector<int>& relative = relative_[own];
-  std::vector<double>& update = update_[own];
+  auto& update = update_[own];
   std::vector<int>& head = head_[own];
   if (forward != nullptr && part < 2) {
     std::fill(forward_separator_[part].begin(), forward_separator_[part].end(), 0.0);

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -70,7 +71,14 @@ class SupernodalCholesky {
   std::vector<int> row_start_;  // Rows of supernode s: rows_[row_start_[s] .. row_start_[s + 1]).
   std::vector<int> rows_;       // Its own columns first, then the rows below, increasing.
   std::vector<long long> panel_start_;  // Its dense panel (rows x columns, column-major) in panel_.
-  std::unique_ptr<double[]> panel_;  // Not initialised: Factorise fills each panel before use.
+  // Not initialised: Factorise fills each panel before use. Aligned to 64
+  // bytes like every buffer Eigen works on here: Eigen's vector kernels
+  // start with scalars up to the first aligned element, so the rounding
+  // would follow where the heap (of whichever thread) put a buffer.
+  struct Free {
+    void operator()(double* p) const { std::free(p); }
+  };
+  std::unique_ptr<double[], Free> panel_;
   // The parts: supernodes [0, part_end_[0]), [part_end_[0], part_end_[1]),
   // then the separator's, whose columns start at separator_ (all 0: one
   // part, the separator's).
@@ -80,7 +88,8 @@ class SupernodalCholesky {
   // Scratch for Factorise, per part (the separator's is part 0's); head_
   // lists the supernodes with updates due for each, one list per part.
   std::vector<int> relative_[2], head_[2], next_, cursor_;
-  std::vector<double> update_[2], forward_separator_[2];
+  std::vector<double, Eigen::aligned_allocator<double>> update_[2];
+  std::vector<double> forward_separator_[2];
 };
 
 }  // namespace gaitlift::reconstruct
