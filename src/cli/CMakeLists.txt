@@ -1,5 +1,5 @@
 gaitlift_add_library(NAME gaitlift_cli
-  SRCS commands.cc batch_command.cc synth_command.cc eval_command.cc reconstruct_command.cc solve_options.cc convert_command.cc retarget_command.cc export_options.cc diff_command.cc import_command.cc vision_commands.cc vision_loader.cc
+  SRCS commands.cc batch_command.cc synth_command.cc eval_command.cc reconstruct_command.cc solve_options.cc convert_command.cc retarget_command.cc export_options.cc diff_command.cc import_command.cc vision_commands.cc plugin_loader.cc
   PUBLIC_LINK_LIBS gaitlift::core
   PRIVATE_LINK_LIBS gaitlift::io gaitlift::anim gaitlift::camera gaitlift::reconstruct gaitlift::synth gaitlift::export_bvh gaitlift::export_gltf gaitlift::export_diff gaitlift::retarget
                     CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
@@ -18,11 +18,20 @@ set_target_properties(gaitlift_vision_plugin PROPERTIES OUTPUT_NAME gaitlift_vis
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 gaitlift_target_defaults(gaitlift_vision_plugin)
 
+# The same for skeleton files and assimp (skeleton_plugin.h): ~2 ms of every
+# command's start.
+add_library(gaitlift_skeleton_plugin MODULE skeleton_plugin.cc)
+target_link_libraries(gaitlift_skeleton_plugin PRIVATE gaitlift::skeleton_loader)
+set_target_properties(gaitlift_skeleton_plugin PROPERTIES OUTPUT_NAME gaitlift_skeleton PREFIX lib
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+gaitlift_target_defaults(gaitlift_skeleton_plugin)
+
 add_executable(gaitlift main.cc)
 target_link_libraries(gaitlift PRIVATE gaitlift::cli)
-add_dependencies(gaitlift gaitlift_vision_plugin)
+add_dependencies(gaitlift gaitlift_vision_plugin gaitlift_skeleton_plugin)
 gaitlift_target_defaults(gaitlift)
 
 include(GNUInstallDirs)
 install(TARGETS gaitlift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS gaitlift_vision_plugin LIBRARY DESTINATION lib/gaitlift)
+install(TARGETS gaitlift_vision_plugin gaitlift_skeleton_plugin LIBRARY DESTINATION lib/gaitlift)

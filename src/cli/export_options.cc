@@ -6,9 +6,9 @@
 #include "gaitlift/exporters/bvh_exporter.h"
 #include "gaitlift/exporters/gltf_exporter.h"
 #include "gaitlift/exporters/gltf_rig.h"
-#include "gaitlift/io/skeleton_loader.h"
 #include "gaitlift/io/tracks_csv.h"
 #include "gaitlift/retarget/retargeter.h"
+#include "skeleton_plugin.h"
 
 namespace gaitlift::cli {
 
@@ -201,7 +201,7 @@ StatusOr<std::vector<PendingFile>> BuildExports(const JointTrajectories3d& joint
                                                 std::ostream& out, bool quiet) {
   if (IsGltf(a.skeleton)) return ExportOntoGltfRig(joints, a, out, quiet);
   if (a.skeleton != "mixamo" && a.skeleton != "mixamorig" && a.skeleton != "cmu") {
-    GAITLIFT_ASSIGN_OR_RETURN(anim::Skeleton rig, io::LoadSkeleton(a.skeleton));
+    GAITLIFT_ASSIGN_OR_RETURN(anim::Skeleton rig, LoadSkeletonFile(a.skeleton));
     auto map = retarget::MapRig(rig, a.skeleton_map);
     if (!map.ok()) return map.status().WithPrefix(a.skeleton);
     retarget::RetargetReport rr;

@@ -34,7 +34,6 @@ struct VisionApi {
 
 // The plugin's one exported symbol.
 inline constexpr const char* kVisionApiSymbol = "gaitlift_vision_api";
-using VisionApiEntry = const VisionApi* (*)();
 
 // Loads the plugin once (later calls return the same table); an error names
 // the places looked in and how to fix the installation.

@@ -171,3 +171,35 @@ class VisionPlugin(CliTestCase):
                             self.dir / "t2.csv", "--video", self.dir / "w.avi", "-q"], capture_output=True, text=True)
         self.assertEqual(p.returncode, 3, p.stderr)
         self.assertFalse((self.dir / "t2.csv").exists())
+
+
+class SkeletonPlugin(CliTestCase):
+    """assimp (skeleton files) is loaded only by a command given one: it cost
+    every other command ~2 ms of a ~10 ms start."""
+
+    def binary(self):
+        return pathlib.Path(shutil.which(BIN) or BIN).resolve()
+
+    def test_the_binary_does_not_link_assimp_and_reads_a_rig_through_the_plugin(self):
+        libs = subprocess.run(["ldd", self.binary()], capture_output=True, text=True, check=True).stdout
+        self.assertNotIn("libassimp", libs)
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", "paper", "-o", self.dir / "t.csv",
+                         "--truth", self.dir / "j.csv", "-q")
+        self.assertEqual(rc, 0, err)
+        rc, _, err = run("retarget", self.dir / "j.csv", "-o", self.dir / "rig.bvh", "--skeleton",
+                         MOCAP / "cmu_cgspeedmax_131_01.bvh", "-q")
+        self.assertEqual(rc, 0, err)
+        self.assertTrue((self.dir / "rig.bvh").read_text().startswith("HIERARCHY"))
+        # Without the plugin beside it: one line naming it, exit 3, nothing written.
+        lone = self.dir / "bin" / "gaitlift"
+        lone.parent.mkdir()
+        shutil.copy(self.binary(), lone)
+        p = subprocess.run([lone, "retarget", self.dir / "j.csv", "-o", self.dir / "lone.bvh", "--skeleton",
+                            MOCAP / "cmu_cgspeedmax_131_01.bvh", "-q"], capture_output=True, text=True)
+        self.assertEqual(p.returncode, 3, p.stderr)
+        self.assertEqual(len(p.stderr.strip().splitlines()), 1, p.stderr)
+        self.assertIn("libgaitlift_skeleton.so", p.stderr)
+        self.assertFalse((self.dir / "lone.bvh").exists())
+        p = subprocess.run([lone, "retarget", self.dir / "j.csv", "-o", self.dir / "cmu.bvh", "--skeleton", "cmu", "-q"],
+                           capture_output=True, text=True)
+        self.assertEqual(p.returncode, 0, p.stderr)
