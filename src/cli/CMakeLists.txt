@@ -8,24 +8,23 @@ gaitlift_add_library(NAME gaitlift_cli
 # two unity files, one per core, it is compiled twice.
 set_target_properties(gaitlift_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
 
+# A plugin the CLI loads when a command needs it (plugin_loader.cc):
+# libgaitlift_NAME.so beside the binary, exporting only its table.
+function(gaitlift_add_plugin name library)
+  add_library(gaitlift_${name}_plugin MODULE ${name}_plugin.cc)
+  target_link_libraries(gaitlift_${name}_plugin PRIVATE ${library})
+  set_target_properties(gaitlift_${name}_plugin PROPERTIES OUTPUT_NAME gaitlift_${name} PREFIX lib
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  gaitlift_target_defaults(gaitlift_${name}_plugin)
+endfunction()
 # The vision commands' types come from the headers; their code (and OpenCV's
 # image and video libraries) from the plugin, loaded when one of them runs
 # (vision_plugin.h): every other command starts without ~230 shared libraries.
-add_library(gaitlift_vision_plugin MODULE vision_plugin.cc)
-target_link_libraries(gaitlift_vision_plugin PRIVATE gaitlift::vision)
-set_target_properties(gaitlift_vision_plugin PROPERTIES OUTPUT_NAME gaitlift_vision PREFIX lib
-                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-gaitlift_target_defaults(gaitlift_vision_plugin)
-
+gaitlift_add_plugin(vision gaitlift::vision)
 # The same for skeleton files and assimp (skeleton_plugin.h): ~2 ms of every
 # command's start.
-add_library(gaitlift_skeleton_plugin MODULE skeleton_plugin.cc)
-target_link_libraries(gaitlift_skeleton_plugin PRIVATE gaitlift::skeleton_loader)
-set_target_properties(gaitlift_skeleton_plugin PROPERTIES OUTPUT_NAME gaitlift_skeleton PREFIX lib
-                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-gaitlift_target_defaults(gaitlift_skeleton_plugin)
+gaitlift_add_plugin(skeleton gaitlift::skeleton_loader)
 
 add_executable(gaitlift main.cc)
 target_link_libraries(gaitlift PRIVATE gaitlift::cli)

@@ -222,8 +222,8 @@ class OwnMinimiser {
   AlignedVector jac1_, local1_;                       // The second part's scratch.
   double part_cost_[2] = {0, 0};
   bool part_ok_[2] = {true, true};
-  // The second thread, when the options give two. job_ counts the jobs
-  // asked for (RunBoth's second); open_ is the one still unclaimed (-1:
+  // The second thread, when the options give two. jobs_ counts the jobs
+  // asked for (RunBoth's second, job_); open_ is the one still unclaimed (-1:
   // none), taken by whichever thread gets to it first (the worker's
   // wake-up can take longer than the first job); done_ counts the jobs
   // the worker finished.
@@ -235,9 +235,6 @@ class OwnMinimiser {
   std::atomic<int> jobs_{0}, open_{-1}, done_{0}, signal_{0};
   const std::function<void()>* job_ = nullptr;
   SupernodalCholesky::RunBoth run_both_;  // RunBoth, for the factorisation's two parts.
-  // Of the factorisation's order: blocks in the first part, in the second
-  // (the separator's follow; 0, 0: one part).
-  int order_parts_[2] = {0, 0};
   int part_vars_[2] = {0, 0};  // The factorisation's parts end at these variables (SupernodalCholesky::Analyse).
   std::atomic<bool> stop_{false};
 };
@@ -276,6 +273,9 @@ std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key
   // separator stays small (not where links a gait cycle apart cross the
   // middle) and the problem is large enough for two threads to pay.
   std::vector<int> part(n, 2);
+  const auto free_vars = [&](int i) {
+    return blocks[block_of[i]].size - static_cast<int>(blocks[block_of[i]].fixed.size());
+  };
   {
     std::vector<double> keys;
     for (int i = 0; i < n; ++i) {
@@ -299,7 +299,7 @@ std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key
         for (int q = ap[i]; q < ap[i + 1]; ++q) {
           if (part[ai[q]] == 1 - part[i]) {
             boundary[i] = 1;
-            boundary_vars[part[i]] += blocks[block_of[i]].size - static_cast<int>(blocks[block_of[i]].fixed.size());
+            boundary_vars[part[i]] += free_vars(i);
             break;
           }
         }
@@ -310,8 +310,7 @@ std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key
       }
     }
     int vars[3] = {0, 0, 0};
-    for (int i = 0; i < n; ++i)
-      vars[part[i]] += blocks[block_of[i]].size - static_cast<int>(blocks[block_of[i]].fixed.size());
+    for (int i = 0; i < n; ++i) vars[part[i]] += free_vars(i);
     const int total = vars[0] + vars[1] + vars[2];
     if (total < kMinPartedVars || vars[0] == 0 || vars[1] == 0 || vars[2] * kMaxSeparatorShare > total) {
       std::fill(part.begin(), part.end(), 2);

@@ -1352,7 +1352,8 @@ StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const RobustSolver& co
 
 StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, int threads) {
   Initialise();
-  eval_threads_ = threads;
+  // Two facings are solved side by side, each evaluating on its own thread.
+  eval_threads_ = alt_ ? 1 : threads;
   if (alt_ || in_.toe || in_.heel || o_.stance_slip_m_s > 0 || o_.cycle_sigma_deg > 0 || o_.thigh_sum_sigma_deg > 0 ||
       o_.foot_angle_sigma_deg > 0) {
     // Two facings (hips and knees disagree) are compared after
@@ -1362,8 +1363,6 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, in
     ReconstructionReport r = *report;
     double alt_cost = 0.0;
     std::thread alt_thread;
-    // Side by side, each solve evaluates on its own thread.
-    eval_threads_ = alt_ ? 1 : threads;
     if (alt_ && threads > 1) {
       alt_thread = std::thread([&] { alt_cost = BuildAndSolve(&*alt_, &r, 0, kFacingIterations); });
     }
