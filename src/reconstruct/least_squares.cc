@@ -19,7 +19,7 @@
 
 namespace gaitlift::reconstruct {
 namespace {
-// The factorisation in two parts and a separator (MinimumDegreeOrder): only
+// The factorisation in two parts and a separator (FillReducingOrder): only
 // from this many variables, and with the separator at most 1/this of them.
 constexpr int kMinPartedVars = 600;
 constexpr int kMaxSeparatorShare = 8;
@@ -157,10 +157,12 @@ class OwnMinimiser {
   };
   void Analyse();
   // The blocks with free entries in AMD's order of the graph of blocks that
-  // share a residual, numbered in `by_key` order; then the held blocks.
-  // With two parts and a separator when they pay: `parts` gets the blocks
-  // in each part, which come first in the order (else 0, 0).
-  std::vector<int> MinimumDegreeOrder(const std::vector<int>& by_key, std::array<int, 2>* parts) const;
+  // share a residual, numbered in `by_key` order (without `minimum_degree`:
+  // in that order); then the held blocks. With two parts and a separator
+  // when they pay: `parts` gets the blocks in each part, which come first
+  // in the order (else 0, 0).
+  std::vector<int> FillReducingOrder(const std::vector<int>& by_key, bool minimum_degree,
+                                     std::array<int, 2>* parts) const;
   // The cost at the blocks' current values; with `linearise`, also the
   // robustified Jacobian's J'J into h_ and J'r into g_. Infinity when a
   // cost function fails or gives a non-finite value.
@@ -239,7 +241,8 @@ class OwnMinimiser {
   std::atomic<bool> stop_{false};
 };
 
-std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key, std::array<int, 2>* parts) const {
+std::vector<int> OwnMinimiser::FillReducingOrder(const std::vector<int>& by_key, bool minimum_degree,
+                                                 std::array<int, 2>* parts) const {
   const std::vector<LeastSquaresProblem::Block>& blocks = p_.blocks_;
   std::vector<int> node(blocks.size(), -1), block_of;
   for (int b : by_key) {
@@ -322,7 +325,25 @@ std::vector<int> OwnMinimiser::MinimumDegreeOrder(const std::vector<int>& by_key
   // close and the factor's supernodes stay wide; CAMD does too, within
   // each constraint set (the parts, then the separator).
   bool ordered = false;
-  if (parted) {
+  if (!minimum_degree) {
+    // The keys' order in the first part and the separator; the second part
+    // from its far end back towards the separator, each block after the
+    // earliest of its neighbours (going forwards, a block keyed after the
+    // last frame it spans comes after them; going back, after the first),
+    // so that no column of the second part reaches the separator but those
+    // next to it.
+    std::vector<double> back(n, 0.0);
+    for (int i = 0; i < n; ++i) {
+      back[i] = blocks[block_of[i]].key;
+      for (int q = ap[i]; q < ap[i + 1]; ++q) back[i] = std::min(back[i], blocks[block_of[ai[q]]].key);
+    }
+    for (int i = 0; i < n; ++i) perm[i] = i;
+    std::stable_sort(perm.begin(), perm.end(), [&](int x, int y) {
+      if (part[x] != part[y]) return part[x] < part[y];
+      return part[x] == 1 && back[x] > back[y];
+    });
+    ordered = true;
+  } else if (parted) {
     double camd_control[CAMD_CONTROL], camd_info[CAMD_INFO];
     camd_defaults(camd_control);
     ordered = camd_order(n, ap.data(), ai.data(), perm.data(), camd_control, camd_info, part.data()) == CAMD_OK;
@@ -354,7 +375,7 @@ void OwnMinimiser::Analyse() {
   for (int i = 0; i < nblocks; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return blocks[a].key < blocks[b].key; });
   std::array<int, 2> parts{0, 0};
-  if (o_.ordering == LeastSquaresProblem::Ordering::kMinimumDegree) order = MinimumDegreeOrder(order, &parts);
+  order = FillReducingOrder(order, o_.ordering == LeastSquaresProblem::Ordering::kMinimumDegree, &parts);
   free_.assign(nblocks, 0);
   for (int i : order) {
     LeastSquaresProblem::Block& b = blocks[i];

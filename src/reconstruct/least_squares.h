@@ -93,7 +93,10 @@ class LeastSquaresProblem {
   // Variables are ordered by this key (then by first use) for the sparse
   // Cholesky factorisation (Ordering::kKeys takes that order as it is: a
   // sequence keyed by time keeps J'J banded; kMinimumDegree starts from it).
-  // Blocks without a key come last.
+  // Blocks without a key come last. Either order is taken within two parts,
+  // the earlier and later halves by key, and a separator after them, where
+  // the problem is large and the separator small (two threads factorise the
+  // parts side by side).
   void SetOrderingKey(double* block, double key);
 
   Summary Solve(const Options& options);

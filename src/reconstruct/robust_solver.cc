@@ -1192,8 +1192,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // head-on walk, where the Gauss-Newton step is near singular
   // (docs/benchmarks.md, "Solver decisions": step).
   so.step = stage == 0 && alt_ ? LeastSquaresProblem::Step::kLevenbergMarquardt : LeastSquaresProblem::Step::kDogleg;
-  so.ordering = o_.factor_in_time_order ? LeastSquaresProblem::Ordering::kKeys
-                                        : LeastSquaresProblem::Ordering::kMinimumDegree;
+  // The full-rate pass after a coarse one links frames only to their
+  // neighbours (its gait-cycle prior pulls towards the coarse legs): time
+  // order keeps its factor banded, with wider supernodes than minimum degree
+  // gives (docs/benchmarks.md, "A real walk on a treadmill").
+  so.ordering = o_.factor_in_time_order || cycle_toward_state_ ? LeastSquaresProblem::Ordering::kKeys
+                                                               : LeastSquaresProblem::Ordering::kMinimumDegree;
   so.max_iterations = max_iterations > 0 ? max_iterations : o_.max_iterations;
   so.threads = eval_threads_;  // Bytes never depend on them.
   // Relative change of the cost: 1e-3 for a stage-0 solve that compares no

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace gaitlift::reconstruct {
@@ -159,9 +160,9 @@ struct OffsetData {
   }
 };
 
-std::vector<std::array<double, 2>> SmoothTrack(Minimiser minimiser, int order, int threads = 1,
-                                               std::array<double, 2>* offset = nullptr) {
-  const int n = 200;
+std::vector<std::array<double, 2>> SmoothTrack(
+    Minimiser minimiser, int order, int threads = 1, std::array<double, 2>* offset = nullptr, int n = 200,
+    LeastSquaresProblem::Ordering ordering = LeastSquaresProblem::Ordering::kKeys, std::string* message = nullptr) {
   std::vector<std::array<double, 2>> x(n, {0.0, 0.0});
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 0.1);
@@ -192,8 +193,16 @@ std::vector<std::array<double, 2>> SmoothTrack(Minimiser minimiser, int order, i
   o.function_tolerance = 1e-12;
   o.parameter_tolerance = 1e-12;
   o.threads = threads;
-  EXPECT_EQ(p.Solve(o).termination, LeastSquaresProblem::Summary::Termination::kConvergence);
+  o.ordering = ordering;
+  const LeastSquaresProblem::Summary summary = p.Solve(o);
+  EXPECT_EQ(summary.termination, LeastSquaresProblem::Summary::Termination::kConvergence);
+  if (message != nullptr) *message = summary.message;
   return x;
+}
+
+long long FactorEntries(const std::string& message) {
+  const size_t at = message.find("factor ");
+  return at == std::string::npos ? -1 : std::stoll(message.substr(at + 7));
 }
 
 // Two threads evaluate the two parts of the residuals, whose sums meet in
@@ -211,6 +220,30 @@ TEST(LeastSquares, TwoThreadsGiveTheSameBytesAsOne) {
     const auto ref = SmoothTrack(Minimiser::kCeres, order, 1, &offset_ref);
     EXPECT_NEAR(offset1[0], offset_ref[0], 1e-6);
     EXPECT_NEAR(one[100][1], ref[100][1], 1e-6);
+  }
+}
+
+// A long keyed sequence is factorised in two parts, the earlier and later
+// halves, and a separator (the frames at the middle and the block all share).
+// In time order the second half is eliminated from its far end back: in
+// forward order every one of its columns would reach the separator. Its
+// factor then stores no more than minimum degree's, and solves alike.
+TEST(LeastSquares, ALongSequenceInTimeOrderStaysBandedInTwoParts) {
+  constexpr int kFrames = 2000;  // 4,002 variables: parted.
+  std::string keys_message, amd_message;
+  std::array<double, 2> keys_offset{0.2, -0.1}, amd_offset = keys_offset, two_offset = keys_offset;
+  const auto keys =
+      SmoothTrack(Minimiser::kOwn, 1, 1, &keys_offset, kFrames, LeastSquaresProblem::Ordering::kKeys, &keys_message);
+  const auto amd = SmoothTrack(Minimiser::kOwn, 1, 1, &amd_offset, kFrames,
+                               LeastSquaresProblem::Ordering::kMinimumDegree, &amd_message);
+  const auto two = SmoothTrack(Minimiser::kOwn, 1, 2, &two_offset, kFrames, LeastSquaresProblem::Ordering::kKeys);
+  const long long keys_entries = FactorEntries(keys_message), amd_entries = FactorEntries(amd_message);
+  ASSERT_GT(amd_entries, 0) << amd_message;
+  EXPECT_LE(keys_entries, amd_entries * 11 / 10) << keys_message << " / " << amd_message;
+  EXPECT_NEAR(keys_offset[0], amd_offset[0], 1e-9);
+  for (int t = 0; t < kFrames; t += 97) {
+    EXPECT_NEAR(keys[t][0], amd[t][0], 1e-9) << t;
+    EXPECT_EQ(keys[t], two[t]) << t;  // Two threads: the same bytes.
   }
 }
 
