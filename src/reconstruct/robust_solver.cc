@@ -33,6 +33,9 @@ constexpr double kHeightLegSigma = 0.04;  // A leg's spread about Winter's share
 constexpr double kHalfPelvisPerLeg = 0.09 / anthropometry::kLegPerHeight * 0.55;
 constexpr double kToePerLeg = 0.16;
 constexpr double kHeelPerLeg = 0.08;
+// The longest inputs the priors counted once were chosen on (the bench's
+// clips: 2.9-8.3 s), seconds (RobustSolver::OnceWeight).
+constexpr double kOnceReferenceS = 8.5;
 // The two thigh angles in the sagittal plane sum to 16-27 deg on average
 // over the six walking clips of ../shared/data/mocap (SD 7-10 deg): the
 // pelvis's forward tilt. The start value; the solve measures its own.
@@ -259,6 +262,14 @@ class RobustSolver {
   // anthropometry, tight, or it trades against the scale (docs/benchmarks.md,
   // "Solver decisions": ankle height).
   double AnkleHeightSigmaPerLeg() const { return floor_scale_ ? 0.01 : 0.03; }
+  // The weight of a prior on a global that stands in for what each frame
+  // would otherwise bias (the pelvis width, the ankle's height, the toes'
+  // turn): counted once, its share of the evidence would fall with the
+  // input's length, and the globals drift with the frames' bias on long
+  // inputs. It was chosen on inputs of up to kOnceReferenceS; beyond, it
+  // grows as the square root of the duration, so its share stays
+  // (docs/benchmarks.md, "Priors counted once, and long inputs").
+  double OnceWeight() const { return std::sqrt(std::max(1.0, n_ / in_.fps / kOnceReferenceS)); }
   double leg_ = 1.0;  // thigh + shank in model units (initial when free)
   State state_;
   std::optional<State> alt_;  // The other initial facing (hips vs knees), when they disagree.
@@ -1054,13 +1065,13 @@ void RobustSolver::AddPelvisPriors(const Build& b) const {
                              nullptr, s->mid[f].data());
   }
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ToeOutPrior, 2, kG>(
-                               new model::ToeOutPrior{DegToRad(7.0), 1.0 / DegToRad(10.0)}),
+                               new model::ToeOutPrior{DegToRad(7.0), OnceWeight() / DegToRad(10.0)}),
                            nullptr, glob);
   // The pelvis width is barely observed (side on, the hips overlap): held to
   // its start value within 0.005 of the leg (docs/benchmarks.md, "Solver
   // decisions": pelvis width).
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::PelvisPrior, 1, kG>(
-                               new model::PelvisPrior{kHalfPelvisPerLeg, 1.0 / 0.005}),
+                               new model::PelvisPrior{kHalfPelvisPerLeg, OnceWeight() / 0.005}),
                            nullptr, glob);
 }
 
@@ -1070,9 +1081,10 @@ bool RobustSolver::AddFloor(const Build& b) const {
   double* glob = b.s->glob.data();
   const bool floor = in_.world_from_extrinsics && in_.legs[0] && in_.legs[1];
   if (floor) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::AnkleHeightPrior, 1, kG>(
-                                 new model::AnkleHeightPrior{kAnkleHeightPerLeg, 1.0 / AnkleHeightSigmaPerLeg()}),
-                             nullptr, glob);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<model::AnkleHeightPrior, 1, kG>(
+            new model::AnkleHeightPrior{kAnkleHeightPerLeg, OnceWeight() / AnkleHeightSigmaPerLeg()}),
+        nullptr, glob);
     const ceres::LossFunction* floor_loss = problem.AddLoss(std::make_unique<ceres::HuberLoss>(2.0));
     if (floor_scale_ && in_.height_leg_m > 0 && !(in_.shared_scale > 0)) {
       // A height given: people's legs are Winter's share of their height

@@ -250,18 +250,32 @@ bool SupernodalCholesky::FactoriseRange(int begin, int end, int part, const doub
   return true;
 }
 
+namespace {
+// Scratch for the triangular solves, one per thread (the two parts' solves
+// run side by side), aligned as every buffer Eigen works on here.
+std::vector<double, Eigen::aligned_allocator<double>>& SolveScratch(int size) {
+  thread_local std::vector<double, Eigen::aligned_allocator<double>> scratch;
+  if (static_cast<int>(scratch.size()) < size) scratch.resize(static_cast<size_t>(size));
+  return scratch;
+}
+}  // namespace
+
 void SupernodalCholesky::Forward(int s, double* b, double* separator) const {
+  // The panel's triangle, then its rows below by one dense product,
+  // scattered (rows from `split` on are the separator's).
   const int f = first_[s], w = first_[s + 1] - f;
   const int* rs = rows_.data() + row_start_[s];
   const int m = row_start_[s + 1] - row_start_[s];
-  const int split = separator != nullptr ? std::max(separator_row_[s], w) : m;  // Rows from here: the separator's.
-  const double* p = panel_.get() + panel_start_[s];
-  for (int c = 0; c < w; ++c) {  // Column by column.
-    const double* col = p + static_cast<long long>(c) * m;
-    const double y = b[f + c] /= col[c];
-    for (int i = c + 1; i < split; ++i) b[rs[i]] -= col[i] * y;
-    for (int i = split; i < m; ++i) separator[rs[i] - separator_] += col[i] * y;
-  }
+  const int split = separator != nullptr ? std::max(separator_row_[s], w) : m;
+  const Eigen::Map<const Eigen::MatrixXd> panel(panel_.get() + panel_start_[s], m, w);
+  Eigen::Map<Eigen::VectorXd> top(b + f, w);
+  panel.topRows(w).triangularView<Eigen::Lower>().solveInPlace(top);
+  if (m == w) return;
+  auto& scratch = SolveScratch(m - w);
+  Eigen::Map<Eigen::VectorXd> below(scratch.data(), m - w);
+  below.noalias() = panel.bottomRows(m - w) * top;
+  for (int i = w; i < split; ++i) b[rs[i]] -= below[i - w];
+  for (int i = split; i < m; ++i) separator[rs[i] - separator_] += below[i - w];
 }
 
 void SupernodalCholesky::ForwardAll(double* b) const {
@@ -295,23 +309,20 @@ void SupernodalCholesky::BackwardAll(double* b, const RunBoth* both) const {
 }
 
 void SupernodalCholesky::Backward(int s, double* b) const {
+  // The rows below gathered and taken off by one dense product, then the
+  // panel's triangle.
   const int f = first_[s], w = first_[s + 1] - f;
   const int* rs = rows_.data() + row_start_[s];
   const int m = row_start_[s + 1] - row_start_[s];
-  const double* p = panel_.get() + panel_start_[s];
-  for (int c = w - 1; c >= 0; --c) {
-    const double* col = p + static_cast<long long>(c) * m;
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-    int i = c + 1;
-    for (; i + 4 <= m; i += 4) {
-      s0 += col[i] * b[rs[i]];
-      s1 += col[i + 1] * b[rs[i + 1]];
-      s2 += col[i + 2] * b[rs[i + 2]];
-      s3 += col[i + 3] * b[rs[i + 3]];
-    }
-    for (; i < m; ++i) s0 += col[i] * b[rs[i]];
-    b[f + c] = (b[f + c] - ((s0 + s1) + (s2 + s3))) / col[c];
+  const Eigen::Map<const Eigen::MatrixXd> panel(panel_.get() + panel_start_[s], m, w);
+  Eigen::Map<Eigen::VectorXd> top(b + f, w);
+  if (m > w) {
+    auto& scratch = SolveScratch(m - w);
+    Eigen::Map<Eigen::VectorXd> below(scratch.data(), m - w);
+    for (int i = w; i < m; ++i) below[i - w] = b[rs[i]];
+    top.noalias() -= panel.bottomRows(m - w).transpose() * below;
   }
+  panel.topRows(w).triangularView<Eigen::Lower>().transpose().solveInPlace(top);
 }
 
 void SupernodalCholesky::Solve(Eigen::VectorXd* x) const {

@@ -346,6 +346,56 @@ TEST(RobustSolver, SegmentsStitchAndKeepTheSummary) {
   }
 }
 
+// A prior counted once (the pelvis width, the ankle's height, the toes'
+// turn) grows with an input longer than the bench's clips, so that its share
+// of the evidence stays: a 40 s treadmill walk (two segments of 30 s) is
+// solved as well as its first 8 s. Counted once, the 30 s segments widened
+// the pelvis to 0.26 m (truth 0.19) and their MPJPE was 26.6 mm where 5 s
+// segments gave 21.3.
+TEST(RobustSolver, ALongWalkIsSolvedAsWellAsItsFirstSeconds) {
+  auto doc = io::bvh::ReadBvh(test::DataFile("mocap/cmu_ccrig_007_04.bvh"));
+  ASSERT_TRUE(doc.ok());
+  synth::MocapReport mr;
+  auto walk = synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
+  ASSERT_TRUE(walk.ok()) << walk.status().message();
+  synth::PathOptions path;
+  path.repeat_to_frames = 2400;  // 40 s at 60 Hz.
+  path.treadmill = true;
+  const JointTrajectories3d truth = synth::LayOnPath(*walk, path);
+  ASSERT_EQ(truth.num_frames(), 2400u);
+  const double fps = (truth.num_frames() - 1) / (truth.times_s.back() - truth.times_s.front());
+  ASSERT_NEAR(fps, 60.0, 0.5);
+  synth::CameraPlacement place;
+  const camera::CameraModel cam = synth::PlaceCamera(camera::PaperCamera(), truth, place);
+  synth::SynthOptions so;
+  so.noise_px = 1.0;
+  so.keep_offscreen = true;
+  synth::SynthReport sr;
+  const Tracks2d tracks = *synth::SynthesiseTracks(truth, cam, so, &sr);
+  LegReconstructorOptions o;
+  o.thigh_m = 0.5 * (MeanLength(truth, Joint::kLHip, Joint::kLKnee) + MeanLength(truth, Joint::kRHip, Joint::kRKnee));
+  o.shank_m =
+      0.5 * (MeanLength(truth, Joint::kLKnee, Joint::kLAnkle) + MeanLength(truth, Joint::kRKnee, Joint::kRAnkle));
+  double mpjpe_mm[2], pelvis_m[2];
+  for (int whole : {0, 1}) {
+    Tracks2d t = tracks;
+    if (!whole) {  // The first 8 s.
+      t.frames.resize(480);
+      t.times_s.resize(480);
+      t.points.resize(480);
+    }
+    ReconstructionReport report;
+    auto est = ReconstructLegs(t, cam, o, &report);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    auto e = Evaluate(truth, *est);
+    ASSERT_TRUE(e.ok());
+    mpjpe_mm[whole] = e->overall.mpjpe_mm;
+    pelvis_m[whole] = report.pelvis_width_m;
+  }
+  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 2.0) << "40 s " << mpjpe_mm[1] << " mm, its first 8 s " << mpjpe_mm[0];
+  EXPECT_NEAR(pelvis_m[1], pelvis_m[0], 0.012) << "pelvis width: 40 s " << pelvis_m[1] << ", 8 s " << pelvis_m[0];
+}
+
 TEST(RobustSolver, FloorGivesTheScaleWhenLimbLengthsAreUnknown) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 0.5, 90.0);
   ReconstructionReport report;
