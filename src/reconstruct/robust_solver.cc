@@ -33,9 +33,10 @@ constexpr double kHeightLegSigma = 0.04;  // A leg's spread about Winter's share
 constexpr double kHalfPelvisPerLeg = 0.09 / anthropometry::kLegPerHeight * 0.55;
 constexpr double kToePerLeg = 0.16;
 constexpr double kHeelPerLeg = 0.08;
-// The longest inputs the priors counted once were chosen on (the bench's
-// clips: 2.9-8.3 s), seconds (RobustSolver::OnceWeight).
-constexpr double kOnceReferenceS = 8.5;
+// The longest inputs the priors counted once were chosen on, in frames
+// (the bench's clips: 172-270 frames, 2.9-8.3 s at 30-60 Hz;
+// RobustSolver::OnceWeight).
+constexpr double kOnceReferenceFrames = 270.0;
 // The two thigh angles in the sagittal plane sum to 16-27 deg on average
 // over the six walking clips of ../shared/data/mocap (SD 7-10 deg): the
 // pelvis's forward tilt. The start value; the solve measures its own.
@@ -265,11 +266,12 @@ class RobustSolver {
   // The weight of a prior on a global that stands in for what each frame
   // would otherwise bias (the pelvis width, the ankle's height, the toes'
   // turn): counted once, its share of the evidence would fall with the
-  // input's length, and the globals drift with the frames' bias on long
-  // inputs. It was chosen on inputs of up to kOnceReferenceS; beyond, it
-  // grows as the square root of the duration, so its share stays
-  // (docs/benchmarks.md, "Priors counted once, and long inputs").
-  double OnceWeight() const { return std::sqrt(std::max(1.0, n_ / in_.fps / kOnceReferenceS)); }
+  // frames, and the globals drift with the frames' bias on long inputs (and
+  // at high frame rates). It was chosen on inputs of up to
+  // kOnceReferenceFrames; beyond, it grows as the square root of the frames,
+  // so its share stays (docs/benchmarks.md, "Priors counted once, and long
+  // inputs").
+  double OnceWeight() const { return std::sqrt(std::max(1.0, n_ / kOnceReferenceFrames)); }
   double leg_ = 1.0;  // thigh + shank in model units (initial when free)
   State state_;
   std::optional<State> alt_;  // The other initial facing (hips vs knees), when they disagree.
