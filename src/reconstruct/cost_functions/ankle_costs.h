@@ -128,7 +128,10 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
 
   bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
     if (jacobians == nullptr) return floor_(p[0], p[1], p[2], p[3], p[4], p[5], residuals);
-    const int low = AnkleHeight(p, 0) < AnkleHeight(p, 1) ? 0 : 1;  // The branch the autodiff form takes.
+    const int low = model::AnkleHeight(p[0], p[1], p[3], p[4], floor_.w, p[5], 0) <
+                            model::AnkleHeight(p[0], p[2], p[3], p[4], floor_.w, p[5], 1)
+                        ? 0
+                        : 1;  // The branch the autodiff form takes.
     const double w = floor_.w, inv = floor_.inv_sigma;
     AnkleChain a;
     a.Compute(p[0], p[1 + low], p[3], p[4], w, p[5], low);
@@ -157,12 +160,6 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
   }
 
  private:
-  // The height of leg `side`'s ankle, from this cost's blocks (mid, legs, windows, globals).
-  double AnkleHeight(const double* const* b, int side) const {
-    const Frame<double> fr = LegFrame(b[0], b[3], b[4], floor_.w, side);
-    return Ankle(Knee(Hip(b[0], fr, b[5], side), fr, b[1 + side], b[5]), fr, b[1 + side], b[5])[1];
-  }
-
   FloorCost floor_;
 };
 

@@ -453,18 +453,28 @@ struct BeltPrior {
 
 // The lower ankle of a frame stands on the floor (y = 0) at ankle height
 // ratio * leg length: scale from the floor when limb lengths are unknown.
+// The height of leg `side`'s ankle, Ankle(Knee(Hip(...)))[1] with only what
+// the height needs: the plane's forward axis is level, so each segment
+// rises by -cos(tilt) cos(angle) of its length, and the hip by the pelvis's
+// roll (four sines and cosines where the whole chain takes a dozen).
+template <typename T>
+T AnkleHeight(const T* mid, const T* leg, const T* wa, const T* wb, double w, const T* glob, int side) {
+  using std::cos;
+  using std::sin;
+  const T tilt = (1.0 - w) * wa[kTiltLeft + side] + w * wb[kTiltLeft + side];
+  const T sign = side == 0 ? T(1) : T(-1);
+  const T thigh = glob[kScale] * glob[kThighRatio], shank = glob[kScale] * (T(1) - glob[kThighRatio]);
+  return mid[1] + sign * glob[kHalfWidth] * sin(mid[kPelvisRoll]) -
+         cos(tilt) * (thigh * cos(leg[0]) + shank * cos(T(leg[0] - leg[1])));
+}
+
 struct FloorCost {
   double w;
   double inv_sigma;
   template <typename T>
   bool operator()(const T* mid, const T* leg_l, const T* leg_r, const T* wa, const T* wb, const T* glob,
                   T* r) const {
-    T y[2];
-    const T* legs[2] = {leg_l, leg_r};
-    for (int s = 0; s < 2; ++s) {
-      const Frame<T> fr = LegFrame(mid, wa, wb, w, s);
-      y[s] = Ankle(Knee(Hip(mid, fr, glob, s), fr, legs[s], glob), fr, legs[s], glob)[1];
-    }
+    const T y[2] = {AnkleHeight(mid, leg_l, wa, wb, w, glob, 0), AnkleHeight(mid, leg_r, wa, wb, w, glob, 1)};
     const T low = y[0] < y[1] ? y[0] : y[1];
     const T floor = (1.0 - w) * wa[kFloor] + w * wb[kFloor];
     r[0] = (low - glob[kAnkleHeight] - floor) * inv_sigma;
