@@ -126,7 +126,8 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str();
   sub->add_option("--factor-order", a->factor_order,
                   "The own minimiser's elimination order: amd (approximate minimum degree, SuiteSparse's AMD) or time\n"
-                  "(frame by frame: more fill where links span a gait cycle); for comparing them (docs/benchmarks.md)")
+                  "(frame by frame: more fill where links span a gait cycle); for comparing them (docs/benchmarks.md).\n"
+                  "The full-rate pass of 60-120 Hz input, whose frames link only to their neighbours, is always in time order")
       ->check(CLI::IsMember({"amd", "time"}))
       ->capture_default_str();
   sub->add_option("--threads", a->threads,
