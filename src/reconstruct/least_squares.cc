@@ -210,9 +210,8 @@ class OwnMinimiser {
   std::vector<const double*> xs_;
   std::vector<double*> jacs_;
   // Scratch.
-  // Aligned (Eigen's allocator): Eigen's vector kernels on them must not
-  // round by where the heap put them (sparse_cholesky.h, panel_).
-  using AlignedVector = std::vector<double, Eigen::aligned_allocator<double>>;
+  // Aligned (sparse_cholesky.h): Eigen's vector kernels on them must not
+  // round by where the heap put them.
   AlignedVector r_, jac_, local_;
   // The two parts (Partition): their residuals, where each local column's
   // J'r goes in gbuf_ (g, then the side entries), and the side entries to
@@ -332,16 +331,18 @@ std::vector<int> OwnMinimiser::FillReducingOrder(const std::vector<int>& by_key,
     // last frame it spans comes after them; going back, after the first),
     // so that no column of the second part reaches the separator but those
     // next to it.
-    std::vector<double> back(n, 0.0);
-    for (int i = 0; i < n; ++i) {
-      back[i] = blocks[block_of[i]].key;
-      for (int q = ap[i]; q < ap[i + 1]; ++q) back[i] = std::min(back[i], blocks[block_of[ai[q]]].key);
-    }
     for (int i = 0; i < n; ++i) perm[i] = i;
-    std::stable_sort(perm.begin(), perm.end(), [&](int x, int y) {
-      if (part[x] != part[y]) return part[x] < part[y];
-      return part[x] == 1 && back[x] > back[y];
-    });
+    if (parted) {
+      std::vector<double> back(n, 0.0);
+      for (int i = 0; i < n; ++i) {
+        back[i] = blocks[block_of[i]].key;
+        for (int q = ap[i]; q < ap[i + 1]; ++q) back[i] = std::min(back[i], blocks[block_of[ai[q]]].key);
+      }
+      std::stable_sort(perm.begin(), perm.end(), [&](int x, int y) {
+        if (part[x] != part[y]) return part[x] < part[y];
+        return part[x] == 1 && back[x] > back[y];
+      });
+    }
     ordered = true;
   } else if (parted) {
     double camd_control[CAMD_CONTROL], camd_info[CAMD_INFO];

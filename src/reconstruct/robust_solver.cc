@@ -1209,7 +1209,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // The full-rate pass after a coarse one links frames only to their
   // neighbours (its gait-cycle prior pulls towards the coarse legs): time
   // order keeps its factor banded, with wider supernodes than minimum degree
-  // gives (docs/benchmarks.md, "A real walk on a treadmill").
+  // gives (docs/benchmarks.md, "The full-rate pass in time order").
   so.ordering = o_.factor_in_time_order || cycle_toward_state_ ? LeastSquaresProblem::Ordering::kKeys
                                                                : LeastSquaresProblem::Ordering::kMinimumDegree;
   so.max_iterations = max_iterations > 0 ? max_iterations : o_.max_iterations;

@@ -253,8 +253,8 @@ bool SupernodalCholesky::FactoriseRange(int begin, int end, int part, const doub
 namespace {
 // Scratch for the triangular solves, one per thread (the two parts' solves
 // run side by side), aligned as every buffer Eigen works on here.
-std::vector<double, Eigen::aligned_allocator<double>>& SolveScratch(int size) {
-  thread_local std::vector<double, Eigen::aligned_allocator<double>> scratch;
+AlignedVector& SolveScratch(int size) {
+  thread_local AlignedVector scratch;
   if (static_cast<int>(scratch.size()) < size) scratch.resize(static_cast<size_t>(size));
   return scratch;
 }

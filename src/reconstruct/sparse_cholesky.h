@@ -24,6 +24,10 @@
 
 namespace gaitlift::reconstruct {
 
+// Doubles on Eigen's aligned allocator: every buffer Eigen's vector kernels
+// work on in the minimiser and the factorisation (see panel_ below).
+using AlignedVector = std::vector<double, Eigen::aligned_allocator<double>>;
+
 class SupernodalCholesky {
  public:
   // Runs two independent jobs, the second on another thread when there is
@@ -88,7 +92,7 @@ class SupernodalCholesky {
   // Scratch for Factorise, per part (the separator's is part 0's); head_
   // lists the supernodes with updates due for each, one list per part.
   std::vector<int> relative_[2], head_[2], next_, cursor_;
-  std::vector<double, Eigen::aligned_allocator<double>> update_[2];
+  AlignedVector update_[2];
   std::vector<double> forward_separator_[2];
 };
 
