@@ -25,12 +25,15 @@ gaitlift_add_plugin(vision gaitlift::vision)
 # The same for skeleton files and assimp (skeleton_plugin.h): ~2 ms of every
 # command's start.
 gaitlift_add_plugin(skeleton gaitlift::skeleton_loader)
+# And for Ceres Solver's minimiser, the reference (ceres_plugin.h): CHOLMOD,
+# LAPACK, BLAS and theirs.
+gaitlift_add_plugin(ceres gaitlift::reconstruct_ceres)
 
 add_executable(gaitlift main.cc)
 target_link_libraries(gaitlift PRIVATE gaitlift::cli)
-add_dependencies(gaitlift gaitlift_vision_plugin gaitlift_skeleton_plugin)
+add_dependencies(gaitlift gaitlift_vision_plugin gaitlift_skeleton_plugin gaitlift_ceres_plugin)
 gaitlift_target_defaults(gaitlift)
 
 include(GNUInstallDirs)
 install(TARGETS gaitlift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS gaitlift_vision_plugin gaitlift_skeleton_plugin LIBRARY DESTINATION lib/gaitlift)
+install(TARGETS gaitlift_vision_plugin gaitlift_skeleton_plugin gaitlift_ceres_plugin LIBRARY DESTINATION lib/gaitlift)

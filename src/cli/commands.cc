@@ -1,6 +1,8 @@
 #include "gaitlift/cli/commands.h"
 
 #include <ostream>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "command_registry.h"
@@ -35,10 +37,30 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   CLI::App app(kDescription, "gaitlift");
   app.require_subcommand(1);
   app.set_version_flag("--version", "gaitlift 0.1.0");
-  const std::vector<Command> commands = {AddConvertCommand(app), AddReconstructCommand(app), AddRetargetCommand(app),
-                                         AddDiffCommand(app), AddImportCommand(app), AddTrackCommand(app),
-                                         AddCalibrateCommand(app), AddPreviewCommand(app), AddSynthCommand(app),
-                                         AddEvalCommand(app), AddRenderBoardCommand(app), AddBatchCommand(app)};
+  // Each command adds its options (some hundred CLI11 objects in all, ~1.5 ms
+  // of every run's start): only the one named, when the first argument names
+  // one; else all of them (the overview, an unknown command's error).
+  using Adder = Command (*)(CLI::App&);
+  static constexpr std::pair<const char*, Adder> kCommands[] = {{"convert", AddConvertCommand},
+                                                                {"reconstruct", AddReconstructCommand},
+                                                                {"retarget", AddRetargetCommand},
+                                                                {"diff", AddDiffCommand},
+                                                                {"import", AddImportCommand},
+                                                                {"track", AddTrackCommand},
+                                                                {"calibrate", AddCalibrateCommand},
+                                                                {"preview", AddPreviewCommand},
+                                                                {"synth", AddSynthCommand},
+                                                                {"eval", AddEvalCommand},
+                                                                {"render-board", AddRenderBoardCommand},
+                                                                {"batch", AddBatchCommand}};
+  std::vector<Command> commands;
+  const std::string_view first = argc > 1 ? argv[1] : "";
+  for (const auto& [name, add] : kCommands) {
+    if (first == name) commands.push_back(add(app));
+  }
+  if (commands.empty()) {
+    for (const auto& [name, add] : kCommands) commands.push_back(add(app));
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

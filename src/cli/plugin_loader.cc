@@ -1,4 +1,4 @@
-// Finds and loads the CLI's plugins (vision_plugin.h, skeleton_plugin.h):
+// Finds and loads the CLI's plugins (vision_plugin.h, skeleton_plugin.h, ceres_plugin.h):
 // beside the running binary (the build tree), then ../lib/gaitlift/ (an
 // install under a prefix).
 #include <dlfcn.h>
@@ -9,6 +9,7 @@
 #include <system_error>
 #include <vector>
 
+#include "ceres_plugin.h"
 #include "skeleton_plugin.h"
 #include "vision_plugin.h"
 
@@ -77,6 +78,17 @@ StatusOr<anim::Skeleton> LoadSkeletonFile(const std::string& path) {
   });
   GAITLIFT_ASSIGN_OR_RETURN(const SkeletonApi* api, loaded);
   return api->load_skeleton(path);
+}
+
+Status InstallReferenceMinimiser() {
+  if (reconstruct::HasReferenceMinimiser()) return Status::Ok();
+  static std::once_flag once;
+  static StatusOr<const CeresApi*> loaded = Internal("not loaded");
+  std::call_once(once, [] {
+    loaded = Load<CeresApi>("libgaitlift_ceres.so", kCeresApiSymbol, "solves with --minimiser ceres");
+    if (loaded.ok()) reconstruct::UseReferenceMinimiser((*loaded)->minimiser);
+  });
+  return loaded.status();
 }
 
 }  // namespace gaitlift::cli

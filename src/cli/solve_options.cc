@@ -6,6 +6,7 @@
 #include <functional>
 #include <thread>
 
+#include "ceres_plugin.h"
 #include "gaitlift/core/heap.h"
 #include "gaitlift/core/text.h"
 #include "gaitlift/io/swap_repair.h"
@@ -232,6 +233,7 @@ StatusOr<std::pair<int, int>> ParseImageSize(const std::string& text) {
 Status PrepareSolveOptions(SolveArgs& a) {
   a.options.solver = a.solver == "ga" ? reconstruct::SolverKind::kGa : reconstruct::SolverKind::kRobust;
   a.options.ceres_minimiser = a.minimiser == "ceres";
+  if (a.options.ceres_minimiser) GAITLIFT_RETURN_IF_ERROR(InstallReferenceMinimiser());
   a.options.factor_in_time_order = a.factor_order == "time";
   if (a.thigh_m > 0 || a.shank_m > 0) {
     a.options.thigh_m = a.thigh_m;

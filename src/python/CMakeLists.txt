@@ -21,7 +21,7 @@ set(GAITLIFT_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/gaitlift)
 pybind11_add_module(_gaitlift NO_EXTRAS bindings.cc)
 target_include_directories(_gaitlift PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)
 target_link_libraries(_gaitlift PRIVATE gaitlift::cli gaitlift::io gaitlift::skeleton_loader gaitlift::camera
-                      gaitlift::reconstruct gaitlift::export_diff CLI11::CLI11)
+                      gaitlift::reconstruct gaitlift::reconstruct_ceres gaitlift::export_diff CLI11::CLI11)
 set_target_properties(_gaitlift PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GAITLIFT_PYTHON_DIR})
 gaitlift_target_defaults(_gaitlift)
 

@@ -20,6 +20,7 @@
 #include "gaitlift/exporters/clip_diff.h"
 #include "gaitlift/io/track_importers.h"
 #include "gaitlift/io/tracks_csv.h"
+#include "gaitlift/reconstruct/reference_minimiser.h"
 #include "skeleton_plugin.h"
 #include "solve_options.h"
 
@@ -373,6 +374,8 @@ PYBIND11_MODULE(_gaitlift, m) {
   m.doc() = "gaitlift's C++ core (use the gaitlift package, not this module).";
   // Skeleton files through the loader linked here, not the CLI's plugin (which is found beside the gaitlift binary).
   gaitlift::cli::UseSkeletonLoader(&gaitlift::io::LoadSkeleton);
+  // And the reference minimiser (minimiser="ceres"), linked here too.
+  gaitlift::reconstruct::UseReferenceMinimiser(gaitlift::reconstruct::CeresMinimiser());
   m.def("set_exceptions", [](py::object error, py::object input_error, py::object quality_error) {
     g_error = error.release().ptr();
     g_input_error = input_error.release().ptr();

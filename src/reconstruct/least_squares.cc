@@ -23,6 +23,8 @@ namespace {
 // from this many variables, and with the separator at most 1/this of them.
 constexpr int kMinPartedVars = 600;
 constexpr int kMaxSeparatorShare = 8;
+
+std::atomic<const ReferenceMinimiser*> g_reference{nullptr};
 }  // namespace
 
 LeastSquaresProblem::LeastSquaresProblem() = default;
@@ -86,55 +88,24 @@ LeastSquaresProblem::Summary LeastSquaresProblem::Solve(const Options& options) 
     failed.message = "LeastSquaresProblem misused: " + misuse_;
     return failed;
   }
-  return options.minimiser == Minimiser::kCeres ? SolveWithCeres(options) : SolveOwn(options);
+  if (options.minimiser == Minimiser::kCeres) {
+    const ReferenceMinimiser* reference = g_reference.load();
+    if (reference == nullptr) {
+      Summary failed;
+      failed.termination = Summary::Termination::kFailure;
+      failed.message =
+          "the reference minimiser (Ceres Solver's) is not installed in this program "
+          "(UseReferenceMinimiser(CeresMinimiser()), gaitlift_reconstruct_ceres)";
+      return failed;
+    }
+    return reference->solve(*this, options);
+  }
+  return SolveOwn(options);
 }
 
-LeastSquaresProblem::Summary LeastSquaresProblem::SolveWithCeres(const Options& options) {
-  ceres::Problem::Options po;
-  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  for (const Residual& r : residuals_) {
-    std::vector<double*> x;
-    for (int b : r.blocks) x.push_back(blocks_[b].x);
-    // Ceres takes a non-const loss it does not own and does not change.
-    problem.AddResidualBlock(r.cost.get(), const_cast<ceres::LossFunction*>(r.loss), x);
-  }
-  for (const Block& b : blocks_) {
-    if (b.constant) {
-      problem.SetParameterBlockConstant(b.x);
-    } else if (!b.fixed.empty()) {
-      problem.SetManifold(b.x, new ceres::SubsetManifold(b.size, b.fixed));
-    }
-  }
-  ceres::Solver::Options so;
-  // Configured for this problem: analytic cost functions at the blocks' own
-  // sizes, the normal equations factorised by SuiteSparse's CHOLMOD after its
-  // fill-reducing (AMD) ordering, one symbolic analysis per solve.
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
-    so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  }
-  so.trust_region_strategy_type =
-      options.step == Step::kDogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
-  so.max_num_iterations = options.max_iterations;
-  so.num_threads = 1;
-  so.function_tolerance = options.function_tolerance;
-  so.parameter_tolerance = options.parameter_tolerance;
-  so.gradient_tolerance = options.gradient_tolerance;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  Summary out;
-  out.termination = summary.termination_type == ceres::CONVERGENCE ? Summary::Termination::kConvergence
-                    : summary.IsSolutionUsable()                  ? Summary::Termination::kNoConvergence
-                                                                  : Summary::Termination::kFailure;
-  out.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  out.initial_cost = summary.initial_cost;
-  out.final_cost = summary.final_cost;
-  out.message = summary.BriefReport();
-  return out;
-}
+void UseReferenceMinimiser(const ReferenceMinimiser* minimiser) { g_reference.store(minimiser); }
+
+bool HasReferenceMinimiser() { return g_reference.load() != nullptr; }
 
 // The minimiser: variables are the free entries of the non-constant blocks.
 class OwnMinimiser {

@@ -2,7 +2,8 @@
 // the robust solver runs on it; private to the module.
 //
 // The problem is stated with Ceres's modelling types (cost functions,
-// robust losses) and can be handed to ceres::Solve, the reference; the
+// robust losses) and can be handed to ceres::Solve, the reference
+// (least_squares_ceres.cc, installed apart: reference_minimiser.h); the
 // default minimiser is this file's own. Ceres's sparse path spends most of
 // a solve on bookkeeping for general problems (block-sparse Jacobians,
 // their J'J by sorted product terms, a fresh CHOLMOD matrix each
@@ -23,6 +24,8 @@
 #include <string>
 #include <unordered_map>
 #include <vector>
+
+#include "gaitlift/reconstruct/reference_minimiser.h"
 
 namespace gaitlift::reconstruct {
 
@@ -116,6 +119,7 @@ class LeastSquaresProblem {
     std::vector<int> blocks;
   };
   int BlockOf(double* x, int size);
+  // Defined in least_squares_ceres.cc, reached through ReferenceMinimiser.
   Summary SolveWithCeres(const Options& options);
   Summary SolveOwn(const Options& options);
 
@@ -125,6 +129,12 @@ class LeastSquaresProblem {
   std::vector<Residual> residuals_;
   std::vector<std::unique_ptr<ceres::LossFunction>> losses_;
   friend class OwnMinimiser;
+  friend const ReferenceMinimiser* CeresMinimiser();
+};
+
+// What UseReferenceMinimiser installs: Minimiser::kCeres solves call it.
+struct ReferenceMinimiser {
+  LeastSquaresProblem::Summary (*solve)(LeastSquaresProblem& problem, const LeastSquaresProblem::Options& options);
 };
 
 }  // namespace gaitlift::reconstruct

@@ -7,6 +7,7 @@
 
 #include "gaitlift/core/heap.h"
 #include "gaitlift/reconstruct/leg_reconstructor.h"
+#include "gaitlift/reconstruct/reference_minimiser.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
 #include "test_config.h"
@@ -77,6 +78,7 @@ void BM_RobustCeresMinimiser(benchmark::State& state) {
   o.thigh_m = 0.44;
   o.shank_m = 0.42;
   o.ceres_minimiser = true;
+  reconstruct::UseReferenceMinimiser(reconstruct::CeresMinimiser());
   for (auto _ : state) {
     reconstruct::ReconstructionReport r;
     benchmark::DoNotOptimize(reconstruct::ReconstructLegs(in.tracks, in.camera, o, &r));

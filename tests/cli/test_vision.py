@@ -1,6 +1,7 @@
 """The camera-image commands end to end: render-board -> calibrate, synth
 --video -> track -> convert (BVH), preview; and their bad inputs."""
 import csv
+import json
 import math
 import pathlib
 import re
@@ -202,4 +203,42 @@ class SkeletonPlugin(CliTestCase):
         self.assertFalse((self.dir / "lone.bvh").exists())
         p = subprocess.run([lone, "retarget", self.dir / "j.csv", "-o", self.dir / "cmu.bvh", "--skeleton", "cmu", "-q"],
                            capture_output=True, text=True)
+        self.assertEqual(p.returncode, 0, p.stderr)
+
+
+class CeresPlugin(CliTestCase):
+    """Ceres Solver's minimiser (--minimiser ceres, the reference) is loaded only
+    by a solve that asks for it: its sparse linear algebra (CHOLMOD, LAPACK,
+    BLAS) cost every command a dozen shared libraries at start."""
+
+    def binary(self):
+        return pathlib.Path(shutil.which(BIN) or BIN).resolve()
+
+    def test_the_binary_does_not_link_cholmod_and_solves_with_ceres_through_the_plugin(self):
+        libs = subprocess.run(["ldd", self.binary()], capture_output=True, text=True, check=True).stdout
+        self.assertNotIn("libcholmod", libs)
+        self.assertNotIn("libcxsparse", libs)
+        rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", "paper", "-o", self.dir / "t.csv",
+                         "--truth", self.dir / "j.csv", "--noise-px", "1", "-q")
+        self.assertEqual(rc, 0, err)
+        solve = ["reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "--thigh", "0.45",
+                 "--shank", "0.44", "-q"]
+        for m in ("own", "ceres"):
+            rc, _, err = run(*solve, "-o", self.dir / f"{m}.csv", "--minimiser", m)
+            self.assertEqual(rc, 0, err)
+        # The same optimum (tests/unit RobustSolver.OwnMinimiserStopsAtCeresOptimum: within a few mm).
+        rc, out, err = run("eval", self.dir / "own.csv", self.dir / "ceres.csv", "--json")
+        self.assertEqual(rc, 0, err)
+        self.assertLess(json.loads(out)["overall"]["mpjpe_mm"], 5.0)
+        # Without the plugin beside it: one line naming it, exit 3, nothing written; the own minimiser needs none.
+        lone = self.dir / "bin" / "gaitlift"
+        lone.parent.mkdir()
+        shutil.copy(self.binary(), lone)
+        p = subprocess.run([lone, *solve, "-o", self.dir / "lone.csv", "--minimiser", "ceres"], capture_output=True,
+                           text=True)
+        self.assertEqual(p.returncode, 3, p.stderr)
+        self.assertEqual(len(p.stderr.strip().splitlines()), 1, p.stderr)
+        self.assertIn("libgaitlift_ceres.so", p.stderr)
+        self.assertFalse((self.dir / "lone.csv").exists())
+        p = subprocess.run([lone, *solve, "-o", self.dir / "lone.csv"], capture_output=True, text=True)
         self.assertEqual(p.returncode, 0, p.stderr)

@@ -75,7 +75,7 @@ namespace gaitlift::reconstruct {
 // frame, the first point in the plane and each link's angle in the plane,
 // minimising the image-plane error of every observed point (f = 1 units),
 // with the first link's length known. Started from a spread of plane normals;
-// the best fit wins.
+// the best fit wins. In gaitlift_reconstruct_ceres (it runs Ceres Solver).
 GaResult SolveChainMaximumLikelihood(const GaProblem& problem);
 
 }  // namespace gaitlift::reconstruct

@@ -18,6 +18,12 @@ namespace {
 using Minimiser = LeastSquaresProblem::Minimiser;
 using Step = LeastSquaresProblem::Step;
 
+// The reference (Ceres Solver's) for this binary's tests (reference_minimiser.h).
+const bool kCeresForLeastSquaresTests = [] {
+  UseReferenceMinimiser(CeresMinimiser());
+  return true;
+}();
+
 // y = exp(m x + c).
 struct ExpResidual {
   double x, y;
@@ -104,6 +110,18 @@ struct Pull {
     return true;
   }
 };
+
+TEST(LeastSquares, TheReferenceMinimiserNotInstalledFailsSayingSo) {
+  ASSERT_TRUE(kCeresForLeastSquaresTests && HasReferenceMinimiser());
+  UseReferenceMinimiser(nullptr);
+  const Samples s = MakeSamples(0);
+  const Fit none = FitExp(s, Minimiser::kCeres, Step::kDogleg);
+  UseReferenceMinimiser(CeresMinimiser());
+  EXPECT_EQ(none.summary.termination, LeastSquaresProblem::Summary::Termination::kFailure);
+  EXPECT_NE(none.summary.message.find("not installed"), std::string::npos) << none.summary.message;
+  const Fit ref = FitExp(s, Minimiser::kCeres, Step::kDogleg);
+  EXPECT_EQ(ref.summary.termination, LeastSquaresProblem::Summary::Termination::kConvergence) << ref.summary.message;
+}
 
 TEST(LeastSquares, HeldEntriesAndConstantBlocksStayPut) {
   for (Minimiser minimiser : {Minimiser::kOwn, Minimiser::kCeres}) {

@@ -11,6 +11,7 @@
 
 #include "gaitlift/core/units.h"
 #include "gaitlift/reconstruct/metrics.h"
+#include "gaitlift/reconstruct/reference_minimiser.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
 #include "test_data.h"
@@ -85,6 +86,7 @@ TEST(RobustSolver, SideAndObliqueViewsAt1pxWithin30mm) {
 // draws; 2 px; drops + mistracks; in image): MPJPE within -0.04 / +0.17 mm
 // in 72 cases, 1.5x faster in all.
 TEST(RobustSolver, OwnMinimiserStopsAtCeresOptimum) {
+  UseReferenceMinimiser(CeresMinimiser());
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 60.0, 0.05, 0.02);
   LegReconstructorOptions o;
   ReconstructionReport own_report, ceres_report;
