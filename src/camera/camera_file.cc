@@ -1,39 +1,193 @@
-// Camera files through OpenCV's FileStorage (YAML and JSON as OpenCV's
-// calibration writes them), plus the paper's Tsai parameters.
+// Camera files: YAML as OpenCV's FileStorage writes it (read with libyaml),
+// JSON (nlohmann), plus the paper's Tsai parameters. Not through OpenCV
+// itself: its core and what it brings (TBB, GLX and X11, LAPACK: fifteen
+// shared libraries) cost every start of the binary ~3 ms, a few per cent of
+// a short clip's whole reconstruct. The files stay OpenCV's: what
+// FormatCameraYaml writes, cv::FileStorage reads, and the other way round
+// (tests/unit/camera/camera_model_test.cc).
+#include <yaml.h>
+
 #include <Eigen/Dense>
 #include <cmath>
-#include <opencv2/core.hpp>
+#include <cstdlib>
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <string_view>
+#include <utility>
+#include <vector>
 
-#include "gaitlift/camera/camera_model.h"
 #include "calib_formats.h"
+#include "gaitlift/camera/camera_model.h"
 #include "gaitlift/core/text.h"
 
 namespace gaitlift::camera {
 namespace {
 
+// A parsed YAML or JSON document, as FromNodes reads it.
+struct Node {
+  enum class Kind { kMissing, kScalar, kSequence, kMap };
+  Kind kind = Kind::kMissing;
+  std::string text;                                  // A scalar's.
+  bool numeric = false;                              // A scalar that is a number (a quoted YAML one is text)...
+  double value = 0.0;                                // ... this one.
+  std::vector<Node> items;                           // A sequence's.
+  std::vector<std::pair<std::string, Node>> fields;  // A map's, in order.
+
+  bool empty() const { return kind == Kind::kMissing; }
+  bool isMap() const { return kind == Kind::kMap; }
+  bool isSeq() const { return kind == Kind::kSequence; }
+  bool isString() const { return kind == Kind::kScalar && !numeric; }
+  // The first field named `key`, or a missing node.
+  const Node& operator[](std::string_view key) const {
+    static const Node kMissing;
+    for (const auto& [k, v] : fields) {
+      if (k == key) return v;
+    }
+    return kMissing;
+  }
+};
+
+// A plain YAML scalar that reads as a number, YAML 1.1's .inf and .nan (as
+// OpenCV writes them) included.
+bool YamlNumber(std::string_view t, double* v) {
+  const std::string lower = ToLower(std::string(t));
+  const std::string_view l = lower;
+  const bool neg = !l.empty() && l.front() == '-';
+  const std::string_view u = !l.empty() && (l.front() == '-' || l.front() == '+') ? l.substr(1) : l;
+  if (u == ".inf") {
+    *v = neg ? -INFINITY : INFINITY;
+    return true;
+  }
+  if (l == ".nan") {
+    *v = NAN;
+    return true;
+  }
+  if (t.empty() || t.size() > 64) return false;
+  const std::string copy(t);
+  char* end = nullptr;
+  *v = std::strtod(copy.c_str(), &end);
+  return end == copy.c_str() + copy.size();
+}
+
+// Nodes at most this deep and this many (aliases repeat theirs): a camera
+// file has a few dozen.
+constexpr int kMaxDepth = 32;
+constexpr size_t kMaxNodes = 100000;
+
+Status FromYamlNode(yaml_document_t* doc, const yaml_node_t* y, int depth, size_t* count, Node* out) {
+  if (depth > kMaxDepth || ++*count > kMaxNodes) {
+    return InvalidArgument("nested too deeply or too large for a camera file");
+  }
+  switch (y->type) {
+    case YAML_SCALAR_NODE:
+      out->kind = Node::Kind::kScalar;
+      out->text.assign(reinterpret_cast<const char*>(y->data.scalar.value), y->data.scalar.length);
+      out->numeric = y->data.scalar.style == YAML_PLAIN_SCALAR_STYLE && YamlNumber(out->text, &out->value);
+      return Status::Ok();
+    case YAML_SEQUENCE_NODE:
+      out->kind = Node::Kind::kSequence;
+      for (const yaml_node_item_t* i = y->data.sequence.items.start; i < y->data.sequence.items.top; ++i) {
+        const yaml_node_t* item = yaml_document_get_node(doc, *i);
+        if (item == nullptr) return InvalidArgument("a broken sequence");
+        out->items.emplace_back();
+        GAITLIFT_RETURN_IF_ERROR(FromYamlNode(doc, item, depth + 1, count, &out->items.back()));
+      }
+      return Status::Ok();
+    case YAML_MAPPING_NODE:
+      out->kind = Node::Kind::kMap;
+      for (const yaml_node_pair_t* p = y->data.mapping.pairs.start; p < y->data.mapping.pairs.top; ++p) {
+        const yaml_node_t* key = yaml_document_get_node(doc, p->key);
+        const yaml_node_t* value = yaml_document_get_node(doc, p->value);
+        if (key == nullptr || value == nullptr) return InvalidArgument("a broken map");
+        if (key->type != YAML_SCALAR_NODE) {
+          return InvalidArgument("line " + std::to_string(key->start_mark.line + 1) + ": a map's key must be a name");
+        }
+        out->fields.emplace_back(
+            std::string(reinterpret_cast<const char*>(key->data.scalar.value), key->data.scalar.length), Node());
+        GAITLIFT_RETURN_IF_ERROR(FromYamlNode(doc, value, depth + 1, count, &out->fields.back().second));
+      }
+      return Status::Ok();
+    default:
+      return InvalidArgument("an empty node");
+  }
+}
+
+// The document's root (missing when it holds none).
+StatusOr<Node> ParseYaml(const std::string& text) {
+  yaml_parser_t parser;
+  if (!yaml_parser_initialize(&parser)) return Internal("libyaml: out of memory");
+  yaml_parser_set_input_string(&parser, reinterpret_cast<const unsigned char*>(text.data()), text.size());
+  yaml_document_t doc;
+  if (!yaml_parser_load(&parser, &doc)) {
+    std::string why = "line " + std::to_string(parser.problem_mark.line + 1) + ", column " +
+                      std::to_string(parser.problem_mark.column + 1) + ": " +
+                      (parser.problem ? parser.problem : "malformed");
+    if (parser.context) why += " " + std::string(parser.context);
+    yaml_parser_delete(&parser);
+    return InvalidArgument(why);
+  }
+  Node root;
+  Status st = Status::Ok();
+  size_t count = 0;
+  if (const yaml_node_t* y = yaml_document_get_root_node(&doc)) st = FromYamlNode(&doc, y, 0, &count, &root);
+  yaml_document_delete(&doc);
+  yaml_parser_delete(&parser);
+  if (!st.ok()) return st;
+  return root;
+}
+
+Status FromJson(const nlohmann::json& j, int depth, Node* out) {
+  if (depth > kMaxDepth) return InvalidArgument("nested too deeply for a camera file");
+  if (j.is_object()) {
+    out->kind = Node::Kind::kMap;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      out->fields.emplace_back(it.key(), Node());
+      GAITLIFT_RETURN_IF_ERROR(FromJson(it.value(), depth + 1, &out->fields.back().second));
+    }
+  } else if (j.is_array()) {
+    out->kind = Node::Kind::kSequence;
+    for (const auto& v : j) {
+      out->items.emplace_back();
+      GAITLIFT_RETURN_IF_ERROR(FromJson(v, depth + 1, &out->items.back()));
+    }
+  } else {
+    out->kind = Node::Kind::kScalar;
+    out->numeric = j.is_number();
+    if (out->numeric) out->value = j.get<double>();
+    out->text = j.is_string() ? j.get<std::string>() : j.dump();
+  }
+  return Status::Ok();
+}
+
 // Reads a node's numbers: an opencv-matrix map (its `data`), a sequence
 // (nested sequences flattened) or a single number. Sets rows/cols when known.
-Status ReadNumbers(const cv::FileNode& node, const std::string& field, std::vector<double>* out, int* rows,
-                   int* cols) {
+Status ReadNumbers(const Node& node, const std::string& field, std::vector<double>* out, int* rows, int* cols) {
   out->clear();
   *rows = *cols = -1;
-  std::function<Status(const cv::FileNode&)> walk = [&](const cv::FileNode& n) -> Status {
+  std::function<Status(const Node&)> walk = [&](const Node& n) -> Status {
     if (n.isSeq()) {
-      for (auto it = n.begin(); it != n.end(); ++it) GAITLIFT_RETURN_IF_ERROR(walk(*it));
+      for (const Node& item : n.items) GAITLIFT_RETURN_IF_ERROR(walk(item));
       return Status::Ok();
     }
-    if (n.isInt() || n.isReal()) {
-      out->push_back(static_cast<double>(n.real()));
+    if (n.numeric) {
+      out->push_back(n.value);
       return Status::Ok();
     }
-    return InvalidArgument(field + ": expected numbers, found " + (n.isString() ? "text '" + n.string() + "'" : "another kind of value"));
+    return InvalidArgument(field + ": expected numbers, found " +
+                           (n.isString() ? "text '" + n.text + "'" : "another kind of value"));
   };
   if (node.isMap()) {
-    const cv::FileNode data = node["data"];
+    const Node data = node["data"];
     if (data.empty()) return InvalidArgument(field + ": a matrix needs rows, cols and data");
-    if (!node["rows"].empty()) *rows = static_cast<int>(node["rows"]);
-    if (!node["cols"].empty()) *cols = static_cast<int>(node["cols"]);
+    for (const auto& [key, dim] :
+         {std::pair<const char*, int*>("rows", rows), std::pair<const char*, int*>("cols", cols)}) {
+      const Node& d = node[key];
+      if (d.empty()) continue;
+      if (!d.numeric || !(d.value >= 0 && d.value <= 1e6) || d.value != std::floor(d.value)) {
+        return InvalidArgument(field + ": " + key + " must be a whole number");
+      }
+      *dim = static_cast<int>(d.value);
+    }
     GAITLIFT_RETURN_IF_ERROR(walk(data));
     if (*rows >= 0 && *cols >= 0 && static_cast<size_t>(*rows) * static_cast<size_t>(*cols) != out->size()) {
       return InvalidArgument(field + ": rows x cols = " + std::to_string(*rows) + "x" + std::to_string(*cols) +
@@ -44,7 +198,7 @@ Status ReadNumbers(const cv::FileNode& node, const std::string& field, std::vect
   return walk(node);
 }
 
-StatusOr<std::vector<double>> Numbers(const cv::FileNode& node, const std::string& field, size_t expected) {
+StatusOr<std::vector<double>> Numbers(const Node& node, const std::string& field, size_t expected) {
   std::vector<double> v;
   int rows = 0, cols = 0;
   GAITLIFT_RETURN_IF_ERROR(ReadNumbers(node, field, &v, &rows, &cols));
@@ -58,16 +212,16 @@ StatusOr<std::vector<double>> Numbers(const cv::FileNode& node, const std::strin
   return v;
 }
 
-StatusOr<double> Scalar(const cv::FileNode& root, const std::string& field) {
-  const cv::FileNode n = root[field];
+StatusOr<double> Scalar(const Node& root, const std::string& field) {
+  const Node& n = root[field];
   if (n.empty()) return InvalidArgument(field + ": missing");
-  if (!(n.isInt() || n.isReal())) return InvalidArgument(field + ": expected a number");
-  const double v = n.real();
+  if (!n.numeric) return InvalidArgument(field + ": expected a number");
+  const double v = n.value;
   if (!std::isfinite(v)) return InvalidArgument(field + ": must be finite");
   return v;
 }
 
-StatusOr<int> ImageSize(const cv::FileNode& root, const std::string& field) {
+StatusOr<int> ImageSize(const Node& root, const std::string& field) {
   GAITLIFT_ASSIGN_OR_RETURN(double v, Scalar(root, field));
   if (v <= 0 || v > 1e6 || v != std::floor(v)) {
     return InvalidArgument(field + ": expected a whole number of pixels > 0, got " + FormatDouble(v));
@@ -75,21 +229,22 @@ StatusOr<int> ImageSize(const cv::FileNode& root, const std::string& field) {
   return static_cast<int>(v);
 }
 
-cv::FileNode FirstOf(const cv::FileNode& root, std::initializer_list<const char*> names, std::string* which) {
+const Node& FirstOf(const Node& root, std::initializer_list<const char*> names, std::string* which) {
   for (const char* n : names) {
-    cv::FileNode node = root[n];
+    const Node& node = root[n];
     if (!node.empty()) {
       *which = n;
       return node;
     }
   }
-  return cv::FileNode();
+  static const Node kMissing;
+  return kMissing;
 }
 
-Status ReadExtrinsics(const cv::FileNode& root, CameraModel* cam) {
+Status ReadExtrinsics(const Node& root, CameraModel* cam) {
   std::string rname, tname;
-  const cv::FileNode rnode = FirstOf(root, {"rotation_matrix", "R", "rvec"}, &rname);
-  const cv::FileNode tnode = FirstOf(root, {"translation", "tvec", "T"}, &tname);
+  const Node& rnode = FirstOf(root, {"rotation_matrix", "R", "rvec"}, &rname);
+  const Node& tnode = FirstOf(root, {"translation", "tvec", "T"}, &tname);
   if (rnode.empty() && tnode.empty()) return Status::Ok();
   if (rnode.empty() || tnode.empty()) {
     return InvalidArgument(std::string(rnode.empty() ? "rotation_matrix" : "translation") +
@@ -115,7 +270,7 @@ Status ReadExtrinsics(const cv::FileNode& root, CameraModel* cam) {
   return Status::Ok();
 }
 
-StatusOr<CameraModel> FromNodes(const cv::FileNode& root) {
+StatusOr<CameraModel> FromNodes(const Node& root) {
   CameraModel cam;
   const bool tsai = !root["f_mm"].empty() || !root["dx_mm"].empty();
   GAITLIFT_ASSIGN_OR_RETURN(cam.image_width_px, ImageSize(root, "image_width"));
@@ -136,7 +291,7 @@ StatusOr<CameraModel> FromNodes(const cv::FileNode& root) {
     cam.fx_px = sx * f / dx;
     cam.fy_px = f / dy;
   } else {
-    const cv::FileNode k = root["camera_matrix"];
+    const Node& k = root["camera_matrix"];
     if (k.empty()) {
       return InvalidArgument("camera_matrix: missing; expected a 3x3 matrix (or the Tsai fields f_mm, dx_mm, dy_mm, u0_px, v0_px)");
     }
@@ -149,7 +304,7 @@ StatusOr<CameraModel> FromNodes(const cv::FileNode& root) {
     cam.fy_px = K[4];
     cam.cy_px = K[5];
     std::string dname;
-    const cv::FileNode d = FirstOf(root, {"distortion_coefficients", "dist_coeffs", "distortion"}, &dname);
+    const Node& d = FirstOf(root, {"distortion_coefficients", "dist_coeffs", "distortion"}, &dname);
     if (!d.empty()) {
       GAITLIFT_ASSIGN_OR_RETURN(cam.distortion, Numbers(d, "distortion_coefficients", 0));
       bool all_zero = true;
@@ -172,8 +327,9 @@ StatusOr<CameraModel> FromNodes(const cv::FileNode& root) {
 StatusOr<CameraModel> ParseCamera(const std::string& text, const std::string& name, bool json) {
   if (Trim(text).empty()) return InvalidArgument(name + ": file is empty; expected OpenCV YAML or JSON camera parameters");
   std::string body = HasUtf8Bom(text) ? text.substr(3) : text;
-  // OpenCV 4.6's YAML parser loops forever on some malformed input (found by
-  // fuzz_camera: a '%' directive after the first line, binary bytes); refuse those first.
+  // Refused before parsing, with a plain message (OpenCV 4.6's YAML parser,
+  // the reader before libyaml, looped forever on these; found by fuzz_camera):
+  // control characters, a '%' directive after the first line.
   for (size_t i = 0; i < body.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(body[i]);
     if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7f) {
@@ -184,43 +340,39 @@ StatusOr<CameraModel> ParseCamera(const std::string& text, const std::string& na
       return InvalidArgument(name + ": a '%' directive after the first line; expected one %YAML:1.0 header at the top");
     }
   }
-  // OpenCV's JSON parser can also loop forever on malformed text: only valid JSON reaches it.
-  if (json && !nlohmann::json::accept(body)) {
-    return InvalidArgument(name + ": not valid OpenCV JSON: the text is not JSON (check braces, commas and quotes)");
-  }
-  if (!json && body.rfind("%YAML", 0) != 0) {
-    if (body.find('%') == 0) return InvalidArgument(name + ": line 1: expected the header %YAML:1.0");
-    body = "%YAML:1.0\n" + body;
-  }
-  if (!json) {
-    // One header, "%YAML:1.x" or "%YAML 1.x", alone on the first line.
-    const size_t eol = body.find_first_of("\r\n");
-    const std::string_view head = Trim(std::string_view(body).substr(0, eol));
-    const bool header_ok = head.size() >= 9 && (head[5] == ':' || head[5] == ' ') && head.substr(6, 2) == "1." &&
-                           head.substr(8).find_first_not_of("0123456789") == std::string_view::npos;
-    if (!header_ok) return InvalidArgument(name + ": line 1: '" + std::string(head) + "' is not a %YAML:1.0 header");
-    if (body.find("%YAML", 1) != std::string::npos) {
-      return InvalidArgument(name + ": a second %YAML header; expected one, on the first line");
+  Node root;
+  if (json) {
+    // Comments allowed: OpenCV's JSON writer puts them in.
+    if (!nlohmann::json::accept(body, /*ignore_comments=*/true)) {
+      return InvalidArgument(name + ": not valid OpenCV JSON: the text is not JSON (check braces, commas and quotes)");
     }
+    const Status st =
+        FromJson(nlohmann::json::parse(body, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true), 0, &root);
+    if (!st.ok()) return InvalidArgument(name + ": not valid OpenCV JSON: " + st.message());
+  } else {
+    if (body.rfind("%YAML", 0) == 0) {
+      // One header, "%YAML:1.x" (OpenCV's) or "%YAML 1.x", alone on the first line.
+      const size_t eol = body.find_first_of("\r\n");
+      const std::string_view head = Trim(std::string_view(body).substr(0, eol));
+      const bool header_ok = head.size() >= 9 && (head[5] == ':' || head[5] == ' ') && head.substr(6, 2) == "1." &&
+                             head.substr(8).find_first_not_of("0123456789") == std::string_view::npos;
+      if (!header_ok) return InvalidArgument(name + ": line 1: '" + std::string(head) + "' is not a %YAML:1.0 header");
+      if (body.find("%YAML", 1) != std::string::npos) {
+        return InvalidArgument(name + ": a second %YAML header; expected one, on the first line");
+      }
+      // libyaml reads YAML 1.1 and 1.2 and OpenCV's header is neither: it goes (the line stays, for line numbers).
+      body.replace(0, eol == std::string::npos ? body.size() : eol, "");
+    } else if (body.find('%') == 0) {
+      return InvalidArgument(name + ": line 1: expected the header %YAML:1.0");
+    }
+    auto parsed = ParseYaml(body);
+    if (!parsed.ok()) return InvalidArgument(name + ": not valid OpenCV YAML: " + parsed.status().message());
+    root = std::move(*parsed);
   }
-  try {
-    cv::FileStorage fs(body, cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                                 (json ? cv::FileStorage::FORMAT_JSON : cv::FileStorage::FORMAT_YAML));
-    if (!fs.isOpened()) return InvalidArgument(name + ": not readable as OpenCV " + (json ? "JSON" : "YAML"));
-    const cv::FileNode root = fs.root();
-    if (!root.isMap()) return InvalidArgument(name + ": expected a map of camera fields at the top level");
-    auto cam = FromNodes(root);
-    if (!cam.ok()) return cam.status().WithPrefix(name);
-    return cam;
-  } catch (const cv::Exception& e) {
-    std::string what = e.err.empty() ? e.what() : e.err;
-    return InvalidArgument(name + ": not valid OpenCV " + std::string(json ? "JSON" : "YAML") + ": " + what);
-  } catch (const std::exception& e) {
-    // OpenCV's parsers also throw standard exceptions on some malformed input (found by fuzzing).
-    return InvalidArgument(name + ": not valid OpenCV " + std::string(json ? "JSON" : "YAML") + ": " + e.what());
-  } catch (...) {
-    return InvalidArgument(name + ": not valid OpenCV " + std::string(json ? "JSON" : "YAML"));
-  }
+  if (!root.isMap()) return InvalidArgument(name + ": expected a map of camera fields at the top level");
+  auto cam = FromNodes(root);
+  if (!cam.ok()) return cam.status().WithPrefix(name);
+  return cam;
 }
 
 StatusOr<CameraModel> ReadCameraFile(const std::string& path, const std::string& camera_name, CameraFileInfo* info) {
@@ -259,27 +411,43 @@ StatusOr<CameraModel> ReadCameraFile(const std::string& path, const std::string&
 
 StatusOr<std::string> FormatCameraYaml(const CameraModel& cam, const std::string& comment) {
   GAITLIFT_RETURN_IF_ERROR(cam.Validate());
-  try {
-    cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-    if (!comment.empty()) fs.writeComment(comment);
-    fs << "image_width" << cam.image_width_px << "image_height" << cam.image_height_px;
-    cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx_px, 0, cam.cx_px, 0, cam.fy_px, cam.cy_px, 0, 0, 1);
-    fs << "camera_matrix" << K;
-    std::vector<double> d = cam.distortion;
-    if (d.empty()) d.assign(5, 0.0);
-    fs << "distortion_coefficients" << cv::Mat(1, static_cast<int>(d.size()), CV_64F, d.data()).clone();
-    if (cam.has_extrinsics) {
-      cv::Mat R(3, 3, CV_64F), t(3, 1, CV_64F);
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) R.at<double>(i, j) = cam.cam_from_world_rotation(i, j);
-        t.at<double>(i) = cam.cam_from_world_translation_m(i);
-      }
-      fs << "rotation_matrix" << R << "translation" << t;
+  // OpenCV's layout (cv::FileStorage's YAML: !!opencv-matrix maps of rows,
+  // cols, dt and data), each number in its shortest exact form.
+  std::string out = "%YAML:1.0\n---\n";
+  if (!comment.empty()) {
+    std::string line = comment;
+    for (char& c : line) {
+      if (c == '\n' || c == '\r') c = ' ';
     }
-    return fs.releaseAndGetString();
-  } catch (const cv::Exception& e) {
-    return Internal(std::string("writing camera YAML: ") + e.what());
+    out += "# " + line + "\n";
   }
+  out += "image_width: " + std::to_string(cam.image_width_px) + "\n";
+  out += "image_height: " + std::to_string(cam.image_height_px) + "\n";
+  const auto matrix = [&out](const char* field, int rows, int cols, const std::vector<double>& v) {
+    out += std::string(field) + ": !!opencv-matrix\n   rows: " + std::to_string(rows) +
+           "\n   cols: " + std::to_string(cols) + "\n   dt: d\n   data: [";
+    for (size_t i = 0; i < v.size(); ++i) {
+      std::string x = FormatDouble(v[i]);
+      // A real, as OpenCV writes them ("0." not "0").
+      if (x.find_first_of(".en") == std::string::npos) x += ".";
+      out += (i == 0 ? " " : ", ") + x;
+    }
+    out += " ]\n";
+  };
+  matrix("camera_matrix", 3, 3, {cam.fx_px, 0, cam.cx_px, 0, cam.fy_px, cam.cy_px, 0, 0, 1});
+  std::vector<double> d = cam.distortion;
+  if (d.empty()) d.assign(5, 0.0);
+  matrix("distortion_coefficients", 1, static_cast<int>(d.size()), d);
+  if (cam.has_extrinsics) {
+    std::vector<double> R, t;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) R.push_back(cam.cam_from_world_rotation(i, j));
+      t.push_back(cam.cam_from_world_translation_m(i));
+    }
+    matrix("rotation_matrix", 3, 3, R);
+    matrix("translation", 3, 1, t);
+  }
+  return out;
 }
 
 }  // namespace gaitlift::camera

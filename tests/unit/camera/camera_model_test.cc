@@ -83,6 +83,68 @@ TEST(CameraFile, YamlRoundTrips) {
   EXPECT_TRUE((back->cam_from_world_rotation - cam->cam_from_world_rotation).cwiseAbs().maxCoeff() < 1e-15);
 }
 
+// The files are OpenCV's though OpenCV does not read them here (libyaml does):
+// cv::FileStorage reads what FormatCameraYaml writes, to the bit ...
+TEST(CameraFile, OpenCvReadsWhatIsWritten) {
+  auto cam = ParseCamera(kYaml, "cam.yaml", false);
+  ASSERT_TRUE(cam.ok());
+  cam->fx_px = 922.2138775510202;  // Digits that need all 17.
+  cam->cam_from_world_translation_m.x() = -1.0 / 3.0;
+  auto yaml = FormatCameraYaml(*cam, "a comment\nover two lines");
+  ASSERT_TRUE(yaml.ok());
+  cv::FileStorage fs(*yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  ASSERT_TRUE(fs.isOpened());
+  EXPECT_EQ(static_cast<int>(fs["image_width"]), 640);
+  EXPECT_EQ(static_cast<int>(fs["image_height"]), 480);
+  cv::Mat K, d, R, t;
+  fs["camera_matrix"] >> K;
+  fs["distortion_coefficients"] >> d;
+  fs["rotation_matrix"] >> R;
+  fs["translation"] >> t;
+  ASSERT_EQ(K.rows, 3);
+  ASSERT_EQ(K.cols, 3);
+  EXPECT_EQ(K.at<double>(0, 0), cam->fx_px);
+  EXPECT_EQ(K.at<double>(1, 2), cam->cy_px);
+  EXPECT_EQ(K.at<double>(2, 2), 1.0);
+  ASSERT_EQ(d.total(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(d.at<double>(i), cam->distortion[i]);
+  ASSERT_EQ(R.rows, 3);
+  ASSERT_EQ(t.total(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(R.at<double>(i, j), cam->cam_from_world_rotation(i, j));
+    EXPECT_EQ(t.at<double>(i), cam->cam_from_world_translation_m(i));
+  }
+}
+
+// ... and ParseCamera what cv::FileStorage writes, YAML and JSON.
+TEST(CameraFile, ReadsWhatOpenCvWrites) {
+  for (const int format : {cv::FileStorage::FORMAT_YAML, cv::FileStorage::FORMAT_JSON}) {
+    cv::FileStorage fs(format == cv::FileStorage::FORMAT_YAML ? ".yaml" : ".json",
+                       cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format);
+    fs.writeComment("written by OpenCV");
+    fs << "image_width" << 1280 << "image_height" << 720;
+    fs << "camera_matrix" << (cv::Mat_<double>(3, 3) << 1050.25, 0, 639.5, 0, 1049.75, 359.5, 0, 0, 1);
+    fs << "distortion_coefficients" << (cv::Mat_<double>(1, 5) << -0.1, 0.01, 1e-4, -2e-4, 0);
+    cv::Mat R;
+    cv::Rodrigues(cv::Vec3d(0.2, -0.1, 0.3), R);
+    fs << "rotation_matrix" << R << "translation" << (cv::Mat_<double>(3, 1) << 0.25, 1.5, 6.125);
+    const std::string text = fs.releaseAndGetString();
+    auto cam = ParseCamera(text, "opencv", format == cv::FileStorage::FORMAT_JSON);
+    ASSERT_TRUE(cam.ok()) << cam.status().message() << "\n" << text;
+    EXPECT_EQ(cam->image_width_px, 1280);
+    EXPECT_EQ(cam->fx_px, 1050.25);
+    EXPECT_EQ(cam->fy_px, 1049.75);
+    EXPECT_EQ(cam->cx_px, 639.5);
+    ASSERT_EQ(cam->distortion.size(), 5u);
+    EXPECT_EQ(cam->distortion[3], -2e-4);
+    ASSERT_TRUE(cam->has_extrinsics);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) EXPECT_EQ(cam->cam_from_world_rotation(i, j), R.at<double>(i, j));
+    }
+    EXPECT_EQ(cam->cam_from_world_translation_m.z(), 6.125);
+  }
+}
+
 struct BadCamera {
   const char* text;
   const char* expect;
@@ -100,8 +162,7 @@ TEST_P(CameraFileBad, NamesTheField) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, CameraFileBad,
     ::testing::Values(
-        BadCamera{"", "empty"},
-        BadCamera{"image_width: 640\nimage_height: 480\n", "camera_matrix: missing"},
+        BadCamera{"", "empty"}, BadCamera{"image_width: 640\nimage_height: 480\n", "camera_matrix: missing"},
         BadCamera{"image_width: 0\nimage_height: 480\ncamera_matrix: [1,0,1,0,1,1,0,0,1]\n", "image_width"},
         BadCamera{"image_width: 640\nimage_height: 480\ncamera_matrix: [-5,0,1,0,1,1,0,0,1]\n", "fx and fy"},
         BadCamera{"image_width: 640\nimage_height: 480\ncamera_matrix: [1,0,1,0,1,1,0,0]\n", "expected 9"},
@@ -118,7 +179,17 @@ INSTANTIATE_TEST_SUITE_P(
                   "rotation_matrix: [1,0,0,0,1,0,0,0,1]\n",
                   "translation"},
         BadCamera{"image_width: 640\nimage_height: 480\nf_mm: 7\ndx_mm: 0\ndy_mm: 0.01\nu0_px: 1\nv0_px: 1\n", "dx_mm"},
-        BadCamera{"image_width: 640\nimage_height: [\n", "not valid OpenCV YAML"}));
+        BadCamera{"image_width: 640\nimage_height: [\n", "not valid OpenCV YAML"},
+        BadCamera{"image_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: three\n   cols: 3\n"
+                  "   data: [1,0,1,0,1,1,0,0,1]\n",
+                  "rows must be a whole number"},
+        BadCamera{"image_width: 640\nimage_height: 480\ncamera_matrix: [1,0,1,0,'1',1,0,0,1]\n", "found text '1'"},
+        BadCamera{"image_width: 640\nimage_height: 480\ncamera_matrix: [1,0,1,0,.Inf,1,0,0,1]\n",
+                  "camera_matrix: values must be finite"},
+        BadCamera{"a: &x [1,1,1,1,1,1,1,1]\nb: &y [*x,*x,*x,*x,*x,*x,*x,*x]\nc: &z [*y,*y,*y,*y,*y,*y,*y,*y]\n"
+                  "d: &w [*z,*z,*z,*z,*z,*z,*z,*z]\ne: &v [*w,*w,*w,*w,*w,*w,*w,*w]\nf: [*v,*v,*v,*v,*v,*v,*v,*v]\n",
+                  "too large for a camera file"},
+        BadCamera{"image_width: 640\n[1, 2]: 3\n", "a map's key must be a name"}));
 
 // Found by fuzz_camera: OpenCV's YAML parser throws a non-cv::Exception that
 // used to escape ParseCamera (std::terminate). Repro in tests/fuzz/corpus/camera/.
