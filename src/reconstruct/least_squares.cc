@@ -23,6 +23,8 @@ namespace {
 // from this many variables, and with the separator at most 1/this of them.
 constexpr int kMinPartedVars = 600;
 constexpr int kMaxSeparatorShare = 8;
+// How long the second thread spins for its next job before it blocks (OwnMinimiser::Work).
+constexpr int kSpinPauses = 20000;
 
 std::atomic<const ReferenceMinimiser*> g_reference{nullptr};
 }  // namespace
@@ -643,9 +645,13 @@ void OwnMinimiser::Work() {
   while (!stop_) {
     signal_.wait(signalled);
     signalled = signal_.load();
-    // Spin for the job (a few ms: the rest of a factorisation, or the next
-    // evaluation right after this one), then block again.
-    for (int spin = 0; spin < 200000 && !stop_; ++spin) {
+    // Spin for the job (the rest of a factorisation, or the next evaluation
+    // right after this one), then block again: ~0.5 ms of pauses. 200,000
+    // (a few ms) made the whole reconstruct of the bench's loops and turns
+    // 5-11 % slower in wall time on this 2-core machine (best of 3-5
+    // interleaved runs; docs/benchmarks.md, "Start"): a core spinning idle
+    // costs the one doing the serial work.
+    for (int spin = 0; spin < kSpinPauses && !stop_; ++spin) {
       const int job = jobs_.load();
       if (job == seen) {
 #if defined(__x86_64__) || defined(__i386__)
