@@ -649,7 +649,7 @@ void OwnMinimiser::Work() {
     // right after this one), then block again: ~0.5 ms of pauses. 200,000
     // (a few ms) made the whole reconstruct of the bench's loops and turns
     // 5-11 % slower in wall time on this 2-core machine (best of 3-5
-    // interleaved runs; docs/benchmarks.md, "Start"): a core spinning idle
+    // interleaved runs; docs/benchmarks.md, "Start, and a thread that spun"): a core spinning idle
     // costs the one doing the serial work.
     for (int spin = 0; spin < kSpinPauses && !stop_; ++spin) {
       const int job = jobs_.load();
