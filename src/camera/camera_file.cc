@@ -31,7 +31,8 @@ struct Node {
   bool numeric = false;                              // A scalar that is a number (a quoted YAML one is text)...
   double value = 0.0;                                // ... this one.
   std::vector<Node> items;                           // A sequence's.
-  std::vector<std::pair<std::string, Node>> fields;  // A map's, in order.
+  std::vector<std::string> keys;                     // A map's, in order ...
+  std::vector<Node> values;                          // ... and their values (a pair would need Node complete here).
 
   bool empty() const { return kind == Kind::kMissing; }
   bool isMap() const { return kind == Kind::kMap; }
@@ -40,8 +41,8 @@ struct Node {
   // The first field named `key`, or a missing node.
   const Node& operator[](std::string_view key) const {
     static const Node kMissing;
-    for (const auto& [k, v] : fields) {
-      if (k == key) return v;
+    for (size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] == key) return values[i];
     }
     return kMissing;
   }
@@ -102,9 +103,9 @@ Status FromYamlNode(yaml_document_t* doc, const yaml_node_t* y, int depth, size_
         if (key->type != YAML_SCALAR_NODE) {
           return InvalidArgument("line " + std::to_string(key->start_mark.line + 1) + ": a map's key must be a name");
         }
-        out->fields.emplace_back(
-            std::string(reinterpret_cast<const char*>(key->data.scalar.value), key->data.scalar.length), Node());
-        GAITLIFT_RETURN_IF_ERROR(FromYamlNode(doc, value, depth + 1, count, &out->fields.back().second));
+        out->keys.emplace_back(reinterpret_cast<const char*>(key->data.scalar.value), key->data.scalar.length);
+        out->values.emplace_back();
+        GAITLIFT_RETURN_IF_ERROR(FromYamlNode(doc, value, depth + 1, count, &out->values.back()));
       }
       return Status::Ok();
     default:
@@ -141,8 +142,9 @@ Status FromJson(const nlohmann::json& j, int depth, Node* out) {
   if (j.is_object()) {
     out->kind = Node::Kind::kMap;
     for (auto it = j.begin(); it != j.end(); ++it) {
-      out->fields.emplace_back(it.key(), Node());
-      GAITLIFT_RETURN_IF_ERROR(FromJson(it.value(), depth + 1, &out->fields.back().second));
+      out->keys.push_back(it.key());
+      out->values.emplace_back();
+      GAITLIFT_RETURN_IF_ERROR(FromJson(it.value(), depth + 1, &out->values.back()));
     }
   } else if (j.is_array()) {
     out->kind = Node::Kind::kSequence;
