@@ -31,6 +31,10 @@ gaitlift_add_plugin(ceres gaitlift::reconstruct_ceres)
 
 add_executable(gaitlift main.cc)
 target_link_libraries(gaitlift PRIVATE gaitlift::cli)
+# Only the shared libraries the binary calls into are loaded at its start: Ceres's
+# imported target lists CHOLMOD, LAPACK and the rest, which only the plugin needs
+# (GCC's link here drops them by default, clang's does not).
+target_link_options(gaitlift PRIVATE LINKER:--as-needed)
 add_dependencies(gaitlift gaitlift_vision_plugin gaitlift_skeleton_plugin gaitlift_ceres_plugin)
 gaitlift_target_defaults(gaitlift)
 
