@@ -8,6 +8,7 @@
 #include <yaml.h>
 
 #include <Eigen/Dense>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -366,6 +367,20 @@ StatusOr<CameraModel> ParseCamera(const std::string& text, const std::string& na
       body.replace(0, eol == std::string::npos ? body.size() : eol, "");
     } else if (body.find('%') == 0) {
       return InvalidArgument(name + ": line 1: expected the header %YAML:1.0");
+    }
+    // OpenCV's reader takes "name:value" without the space YAML needs after the colon (hand-written files have it):
+    // a line that starts with a plain name and a colon gets the space.
+    for (size_t at = 0; at < body.size();) {
+      size_t i = at;
+      while (i < body.size() && body[i] == ' ') ++i;
+      const size_t name_begin = i;
+      while (i < body.size() && (std::isalnum(static_cast<unsigned char>(body[i])) || body[i] == '_')) ++i;
+      if (i > name_begin && i + 1 < body.size() && body[i] == ':' &&
+          !std::isspace(static_cast<unsigned char>(body[i + 1])) && body[i + 1] != ':') {
+        body.insert(i + 1, " ");
+      }
+      const size_t eol = body.find('\n', at);
+      at = eol == std::string::npos ? body.size() : eol + 1;
     }
     auto parsed = ParseYaml(body);
     if (!parsed.ok()) return InvalidArgument(name + ": not valid OpenCV YAML: " + parsed.status().message());

@@ -145,6 +145,22 @@ TEST(CameraFile, ReadsWhatOpenCvWrites) {
   }
 }
 
+// OpenCV's reader's leniencies that hand-written files lean on: "name:value" without the space, CRLF, a block list.
+TEST(CameraFile, ReadsWhatOpenCvsReaderForgives) {
+  for (const char* text :
+       {"image_width:640\nimage_height:480\ncamera_matrix:[900, 0, 320, 0, 900, 240, 0, 0, 1]\n",
+        "%YAML:1.0\r\nimage_width: 640\r\nimage_height: 480\r\n"
+        "camera_matrix: [900, 0, 320, 0, 900, 240, 0, 0, 1]\r\n",
+        "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data:\n    - 900\n    - 0\n    - 320\n"
+        "    - 0\n    - 900\n    - 240\n    - 0\n    - 0\n    - 1\n"}) {
+    auto cam = ParseCamera(text, "hand.yaml", false);
+    ASSERT_TRUE(cam.ok()) << cam.status().message() << "\n" << text;
+    EXPECT_EQ(cam->image_width_px, 640);
+    EXPECT_EQ(cam->fx_px, 900.0);
+    EXPECT_EQ(cam->cy_px, 240.0);
+  }
+}
+
 struct BadCamera {
   const char* text;
   const char* expect;
