@@ -8,6 +8,7 @@
 #include <yaml.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -370,18 +371,22 @@ StatusOr<CameraModel> ParseCamera(const std::string& text, const std::string& na
     }
     // OpenCV's reader takes "name:value" without the space YAML needs after the colon (hand-written files have it):
     // a line that starts with a plain name and a colon gets the space.
+    std::string spaced;
+    spaced.reserve(body.size() + 64);
     for (size_t at = 0; at < body.size();) {
+      const size_t eol = std::min(body.find('\n', at), body.size());
       size_t i = at;
-      while (i < body.size() && body[i] == ' ') ++i;
+      while (i < eol && body[i] == ' ') ++i;
       const size_t name_begin = i;
-      while (i < body.size() && (std::isalnum(static_cast<unsigned char>(body[i])) || body[i] == '_')) ++i;
-      if (i > name_begin && i + 1 < body.size() && body[i] == ':' &&
-          !std::isspace(static_cast<unsigned char>(body[i + 1])) && body[i + 1] != ':') {
-        body.insert(i + 1, " ");
-      }
-      const size_t eol = body.find('\n', at);
-      at = eol == std::string::npos ? body.size() : eol + 1;
+      while (i < eol && (std::isalnum(static_cast<unsigned char>(body[i])) || body[i] == '_')) ++i;
+      const bool add = i > name_begin && i + 1 < eol && body[i] == ':' &&
+                       !std::isspace(static_cast<unsigned char>(body[i + 1])) && body[i + 1] != ':';
+      spaced.append(body, at, add ? i + 1 - at : eol - at);
+      if (add) spaced.append(" ").append(body, i + 1, eol - i - 1);
+      if (eol < body.size()) spaced += '\n';
+      at = eol + 1;
     }
+    body = std::move(spaced);
     auto parsed = ParseYaml(body);
     if (!parsed.ok()) return InvalidArgument(name + ": not valid OpenCV YAML: " + parsed.status().message());
     root = std::move(*parsed);
