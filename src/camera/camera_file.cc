@@ -11,9 +11,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -26,6 +26,9 @@ namespace gaitlift::camera {
 namespace {
 
 // A parsed YAML or JSON document, as FromNodes reads it.
+struct Node;
+const Node& MissingNode();
+
 struct Node {
   enum class Kind { kMissing, kScalar, kSequence, kMap };
   Kind kind = Kind::kMissing;
@@ -42,34 +45,33 @@ struct Node {
   bool isString() const { return kind == Kind::kScalar && !numeric; }
   // The first field named `key`, or a missing node.
   const Node& operator[](std::string_view key) const {
-    static const Node kMissing;
     for (size_t i = 0; i < keys.size(); ++i) {
       if (keys[i] == key) return values[i];
     }
-    return kMissing;
+    return MissingNode();
   }
 };
+
+const Node& MissingNode() {
+  static const Node kMissing;
+  return kMissing;
+}
 
 // A plain YAML scalar that reads as a number, YAML 1.1's .inf and .nan (as
 // OpenCV writes them) included.
 bool YamlNumber(std::string_view t, double* v) {
   const std::string lower = ToLower(std::string(t));
-  const std::string_view l = lower;
-  const bool neg = !l.empty() && l.front() == '-';
-  const std::string_view u = !l.empty() && (l.front() == '-' || l.front() == '+') ? l.substr(1) : l;
-  if (u == ".inf") {
-    *v = neg ? -INFINITY : INFINITY;
+  if (lower == ".inf" || lower == "+.inf" || lower == "-.inf") {
+    *v = lower.front() == '-' ? -INFINITY : INFINITY;
     return true;
   }
-  if (l == ".nan") {
+  if (lower == ".nan") {
     *v = NAN;
     return true;
   }
-  if (t.empty() || t.size() > 64) return false;
-  const std::string copy(t);
-  char* end = nullptr;
-  *v = std::strtod(copy.c_str(), &end);
-  return end == copy.c_str() + copy.size();
+  const std::optional<double> d = ParseDouble(t);
+  if (d) *v = *d;
+  return d.has_value();
 }
 
 // Nodes at most this deep and this many (aliases repeat theirs): a camera
@@ -181,7 +183,7 @@ Status ReadNumbers(const Node& node, const std::string& field, std::vector<doubl
                            (n.isString() ? "text '" + n.text + "'" : "another kind of value"));
   };
   if (node.isMap()) {
-    const Node data = node["data"];
+    const Node& data = node["data"];
     if (data.empty()) return InvalidArgument(field + ": a matrix needs rows, cols and data");
     for (const auto& [key, dim] :
          {std::pair<const char*, int*>("rows", rows), std::pair<const char*, int*>("cols", cols)}) {
@@ -241,8 +243,7 @@ const Node& FirstOf(const Node& root, std::initializer_list<const char*> names, 
       return node;
     }
   }
-  static const Node kMissing;
-  return kMissing;
+  return MissingNode();
 }
 
 Status ReadExtrinsics(const Node& root, CameraModel* cam) {

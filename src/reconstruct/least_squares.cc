@@ -648,9 +648,10 @@ void OwnMinimiser::Work() {
     // Spin for the job (the rest of a factorisation, or the next evaluation
     // right after this one), then block again: ~0.5 ms of pauses. 200,000
     // (a few ms) made the whole reconstruct of the bench's loops and turns
-    // 5-11 % slower in wall time on this 2-core machine (best of 3-5
-    // interleaved runs; docs/benchmarks.md, "Start, and a thread that spun"): a core spinning idle
-    // costs the one doing the serial work.
+    // 5-8 % slower in wall time on this 2-core machine (the same binary
+    // either way, best of 4-10 interleaved runs; docs/benchmarks.md, "Start,
+    // and a thread that spun"): a core spinning idle costs the one doing the
+    // serial work.
     for (int spin = 0; spin < kSpinPauses && !stop_; ++spin) {
       const int job = jobs_.load();
       if (job == seen) {

@@ -140,23 +140,34 @@ class Vision(CliTestCase):
         self.assertBadInput(["preview", joints, "--camera", "paper", "-o", self.dir / "p"], "j.csv")
 
 
-class VisionPlugin(CliTestCase):
-    """OpenCV's image and video libraries are loaded only by the commands that
-    read or write images (they cost every other command ~0.2 s of start)."""
+class PluginCase(CliTestCase):
+    """The binary under test, what it links, and a copy of it alone in a folder (no plugin beside it)."""
 
     def binary(self):
         return pathlib.Path(shutil.which(BIN) or BIN).resolve()
 
+    def linked_libraries(self):
+        return subprocess.run(["ldd", self.binary()], capture_output=True, text=True, check=True).stdout
+
+    def lone_binary(self):
+        lone = self.dir / "bin" / "gaitlift"
+        lone.parent.mkdir()
+        shutil.copy(self.binary(), lone)
+        return lone
+
+
+class VisionPlugin(PluginCase):
+    """OpenCV's image and video libraries are loaded only by the commands that
+    read or write images (they cost every other command ~0.2 s of start)."""
+
     def test_the_binary_does_not_link_opencv_video_or_image_io(self):
-        libs = subprocess.run(["ldd", self.binary()], capture_output=True, text=True, check=True).stdout
+        libs = self.linked_libraries()
         self.assertNotIn("libopencv_videoio", libs)
         self.assertNotIn("libopencv_imgcodecs", libs)
         self.assertLess(len(libs.splitlines()), 80, libs)
 
     def test_a_binary_without_its_plugin_says_what_is_missing(self):
-        lone = self.dir / "bin" / "gaitlift"
-        lone.parent.mkdir()
-        shutil.copy(self.binary(), lone)
+        lone = self.lone_binary()
         p = subprocess.run([lone, "track", self.dir / "none.avi", "-o", self.dir / "t.csv"], capture_output=True,
                            text=True)
         self.assertEqual(p.returncode, 3, p.stderr)
@@ -174,15 +185,12 @@ class VisionPlugin(CliTestCase):
         self.assertFalse((self.dir / "t2.csv").exists())
 
 
-class SkeletonPlugin(CliTestCase):
+class SkeletonPlugin(PluginCase):
     """assimp (skeleton files) is loaded only by a command given one: it cost
     every other command ~2 ms of a ~10 ms start."""
 
-    def binary(self):
-        return pathlib.Path(shutil.which(BIN) or BIN).resolve()
-
     def test_the_binary_does_not_link_assimp_and_reads_a_rig_through_the_plugin(self):
-        libs = subprocess.run(["ldd", self.binary()], capture_output=True, text=True, check=True).stdout
+        libs = self.linked_libraries()
         self.assertNotIn("libassimp", libs)
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", "paper", "-o", self.dir / "t.csv",
                          "--truth", self.dir / "j.csv", "-q")
@@ -192,9 +200,7 @@ class SkeletonPlugin(CliTestCase):
         self.assertEqual(rc, 0, err)
         self.assertTrue((self.dir / "rig.bvh").read_text().startswith("HIERARCHY"))
         # Without the plugin beside it: one line naming it, exit 3, nothing written.
-        lone = self.dir / "bin" / "gaitlift"
-        lone.parent.mkdir()
-        shutil.copy(self.binary(), lone)
+        lone = self.lone_binary()
         p = subprocess.run([lone, "retarget", self.dir / "j.csv", "-o", self.dir / "lone.bvh", "--skeleton",
                             MOCAP / "cmu_cgspeedmax_131_01.bvh", "-q"], capture_output=True, text=True)
         self.assertEqual(p.returncode, 3, p.stderr)
@@ -206,16 +212,13 @@ class SkeletonPlugin(CliTestCase):
         self.assertEqual(p.returncode, 0, p.stderr)
 
 
-class CeresPlugin(CliTestCase):
+class CeresPlugin(PluginCase):
     """Ceres Solver's minimiser (--minimiser ceres, the reference) is loaded only
     by a solve that asks for it: its sparse linear algebra (CHOLMOD, LAPACK,
     BLAS) cost every command a dozen shared libraries at start."""
 
-    def binary(self):
-        return pathlib.Path(shutil.which(BIN) or BIN).resolve()
-
     def test_the_binary_does_not_link_cholmod_and_solves_with_ceres_through_the_plugin(self):
-        libs = subprocess.run(["ldd", self.binary()], capture_output=True, text=True, check=True).stdout
+        libs = self.linked_libraries()
         self.assertNotIn("libcholmod", libs)
         self.assertNotIn("libcxsparse", libs)
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", "paper", "-o", self.dir / "t.csv",
@@ -231,9 +234,7 @@ class CeresPlugin(CliTestCase):
         self.assertEqual(rc, 0, err)
         self.assertLess(json.loads(out)["overall"]["mpjpe_mm"], 5.0)
         # Without the plugin beside it: one line naming it, exit 3, nothing written; the own minimiser needs none.
-        lone = self.dir / "bin" / "gaitlift"
-        lone.parent.mkdir()
-        shutil.copy(self.binary(), lone)
+        lone = self.lone_binary()
         p = subprocess.run([lone, *solve, "-o", self.dir / "lone.csv", "--minimiser", "ceres"], capture_output=True,
                            text=True)
         self.assertEqual(p.returncode, 3, p.stderr)
