@@ -82,9 +82,14 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   }
   const size_t total_work = free_lengths ? probe.size() + segs.size() : segs.size();
   const int threads = std::max(1, std::min<int>(options.num_threads, static_cast<int>(segs.size())));
+  // Where each probe's first solve ended: its second starts there, with the
+  // shared lengths, and runs only the last stage (docs/benchmarks.md, "The
+  // second pass from the first").
+  std::vector<std::shared_ptr<SegmentEnd>> ends(segs.size());
   size_t done = 0;
   std::mutex progress_mutex;
   std::string shared_lengths;
+  bool shared = false;
   for (int pass = 0; pass < passes; ++pass) {
     if (pass == 1) {
       std::vector<std::pair<double, double>> legs, ratios;  // (value, weight)
@@ -108,6 +113,7 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
         const double leg = weighted_median(legs), ratio = weighted_median(ratios);
         if (!given_lengths && in.world_from_extrinsics && !options.normalise) base.shared_scale = leg;
         base.shared_thigh_ratio = ratio;
+        shared = true;
         const auto range = [](const std::vector<std::pair<double, double>>& v) {
           const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
           return FormatFixed(lo->first, 4) + " to " + FormatFixed(hi->first, 4);
@@ -129,11 +135,16 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
       for (size_t i = next++; i < jobs; i = next++) {
         const size_t k = pass == 0 && free_lengths ? probe[i] : i;
         const Segment& g = segs[k];
-        const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
-        SolverInput sub_in = base;
-        sub_in.tracks = &sub_tracks;
-        sub_in.pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
-        results[k] = SolveRobustSegment(sub_in, options, &reports[k]);
+        if (!(pass == 1 && ends[k] && !shared)) {  // Nothing shared: the first solve stands.
+          const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
+          SolverInput sub_in = base;
+          sub_in.tracks = &sub_tracks;
+          sub_in.pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
+          results[k] =
+              SolveRobustSegment(sub_in, options, &reports[k], 1, pass == 0 && free_lengths ? &ends[k] : nullptr,
+                                 pass == 1 ? ends[k].get() : nullptr);
+        }
+        if (pass == 1) ends[k].reset();
         if (progress) {
           std::lock_guard<std::mutex> lock(progress_mutex);
           progress(++done, total_work);

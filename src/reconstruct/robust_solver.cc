@@ -118,6 +118,16 @@ struct State {
   double foot_to_shank_rad[2] = {kNaN, kNaN};      // Toe, heel: the median angle to the shank where well seen.
 };
 
+}  // namespace
+
+struct SegmentEnd {
+  State state;
+  double leg = 1.0;                 // RobustSolver::leg_.
+  bool cycle_toward_state = false;  // The last stage was a full-rate pass after a coarse one.
+};
+
+namespace {
+
 class RobustSolver {
  public:
   RobustSolver(const SolverInput& in, const LegReconstructorOptions& o, bool coarse_pass = false)
@@ -154,6 +164,10 @@ class RobustSolver {
   // away (unary, so J'J stays banded).
   StatusOr<JointTrajectories3d> RunFromCoarse(const RobustSolver& coarse, int k, ReconstructionReport* report,
                                               int threads = 1);
+  // The last stage again from where a solve of the same frames ended, with
+  // this input's shared lengths.
+  StatusOr<JointTrajectories3d> RunFrom(const SegmentEnd& end, ReconstructionReport* report, int threads = 1);
+  SegmentEnd End() const { return {state_, leg_, cycle_toward_state_}; }
 
  private:
   Eigen::Vector3d Ray(int f, Joint j) const {  // World direction through the observed pixel.
@@ -1368,6 +1382,34 @@ StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const RobustSolver& co
   return Output(state_, report);
 }
 
+StatusOr<JointTrajectories3d> RobustSolver::RunFrom(const SegmentEnd& end, ReconstructionReport* report, int threads) {
+  eval_threads_ = threads;
+  state_ = end.state;
+  leg_ = end.leg;
+  cycle_toward_state_ = end.cycle_toward_state;
+  State& s = state_;
+  if (floor_scale_ && in_.shared_scale > 0) {
+    // The scene scaled about the camera centre to the shared leg: the same
+    // image, only the floor's height moves.
+    const double r = in_.shared_scale / s.glob[model::kScale];
+    for (auto& m : s.mid) {
+      for (int i = 0; i < 3; ++i) m[i] = centre_[i] + r * (m[i] - centre_[i]);
+    }
+    for (int g : {model::kHalfWidth, model::kToeLength, model::kHeelLength, model::kAnkleHeight, model::kBeltX,
+                  model::kBeltZ}) {
+      s.glob[g] *= r;
+    }
+    for (auto& w : s.win) w[model::kFloor] *= r;
+    s.glob[model::kScale] = leg_ = in_.shared_scale;
+  }
+  if (in_.shared_thigh_ratio > 0) s.glob[model::kThighRatio] = in_.shared_thigh_ratio;
+  BuildAndSolve(&state_, report, 1);
+  if (report->termination == ReconstructionReport::Termination::kFailure) {
+    return FailedPrecondition("the solver failed: " + report->message);
+  }
+  return Output(state_, report);
+}
+
 StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, int threads) {
   Initialise();
   // Two facings are solved side by side, each evaluating on its own thread.
@@ -1416,7 +1458,14 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, in
 }  // namespace
 
 StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const LegReconstructorOptions& options,
-                                                 ReconstructionReport* report, int threads) {
+                                                 ReconstructionReport* report, int threads,
+                                                 std::shared_ptr<SegmentEnd>* end, const SegmentEnd* from) {
+  if (from != nullptr) {
+    RobustSolver solver(in, options);
+    auto out = solver.RunFrom(*from, report, threads);
+    if (end != nullptr) *end = std::make_shared<SegmentEnd>(solver.End());
+    return out;
+  }
   // Above ~40 fps, every k-th frame (about 30 fps) is solved first, then the
   // full rate from it: the factorisation's cost grows with the frames in a
   // gait cycle squared (the cycle links), and consecutive frames at 60-120
@@ -1425,7 +1474,9 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   const int k = static_cast<int>(std::floor(in.fps / kCoarseFps + 0.25));
   if (k < 2 || n < 16 * k) {
     RobustSolver solver(in, options);
-    return solver.Run(report, threads);
+    auto out = solver.Run(report, threads);
+    if (end != nullptr) *end = std::make_shared<SegmentEnd>(solver.End());
+    return out;
   }
   Tracks2d coarse_tracks;
   coarse_tracks.has_joint = in.tracks->has_joint;
@@ -1443,7 +1494,9 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   ReconstructionReport coarse_report = *report;
   GAITLIFT_RETURN_IF_ERROR(coarse.Run(&coarse_report, threads).status());
   RobustSolver fine(in, options);
-  return fine.RunFromCoarse(coarse, k, report, threads);
+  auto out = fine.RunFromCoarse(coarse, k, report, threads);
+  if (end != nullptr) *end = std::make_shared<SegmentEnd>(fine.End());
+  return out;
 }
 
 }  // namespace gaitlift::reconstruct

@@ -1,6 +1,8 @@
 // The default solver (see leg_reconstructor.h); private to the module.
 #pragma once
 
+#include <memory>
+
 #include "gaitlift/reconstruct/leg_reconstructor.h"
 
 namespace gaitlift::reconstruct {
@@ -31,11 +33,19 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
 // Frames [begin, end) of the tracks (robust_segments.cc).
 Tracks2d SliceTracks(const Tracks2d& tracks, size_t begin, size_t end);
 
+// Where one segment's solve ended (robust_solver.cc): the same segment
+// solved again (the shared limb lengths' second pass) starts from it.
+struct SegmentEnd;
+
 // Solves one stretch of frames in one problem (robust_solver.cc), on up to
 // `threads` threads (2 at most are used: the initial facings side by side);
-// the result does not depend on them.
+// the result does not depend on them. With `end`, where the solve ended is
+// kept there; with `from` (an end of the same frames), the solve starts
+// there with `in`'s shared lengths and runs only its last stage.
 StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const LegReconstructorOptions& options,
-                                                 ReconstructionReport* report, int threads = 1);
+                                                 ReconstructionReport* report, int threads = 1,
+                                                 std::shared_ptr<SegmentEnd>* end = nullptr,
+                                                 const SegmentEnd* from = nullptr);
 
 // Solves, in overlapping segments of options.segment_s when longer, on up to
 // options.num_threads threads (robust_segments.cc); positions in the solver's

@@ -14,6 +14,7 @@
 #include "gaitlift/reconstruct/reference_minimiser.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
+#include "robust_solver.h"
 #include "test_data.h"
 
 namespace gaitlift::reconstruct {
@@ -396,6 +397,57 @@ TEST(RobustSolver, ALongWalkIsSolvedAsWellAsItsFirstSeconds) {
   }
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 2.0) << "40 s " << mpjpe_mm[1] << " mm, its first 8 s " << mpjpe_mm[0];
   EXPECT_NEAR(pelvis_m[1], pelvis_m[0], 0.012) << "pelvis width: 40 s " << pelvis_m[1] << ", 8 s " << pelvis_m[0];
+}
+
+// With the lengths free, a long input's probe segments are solved twice:
+// alone, then with the lengths the segments share. The second solve starts
+// where the first ended (the scene scaled to the shared leg) and runs only
+// the last stage; it must land where a solve from the start with the shared
+// lengths does, holding them. At 60 Hz (a coarse pass, then the full rate)
+// and at 30 Hz (one solve).
+TEST(RobustSolver, TheSecondPassFromTheFirstLandsWhereAFreshSolveDoes) {
+  for (const char* clip : {"cmu_ccrig_007_04.bvh", "cmu_ccrig_002_01.bvh"}) {
+    SCOPED_TRACE(clip);
+    Scene s = MakeScene(clip, 1.0, 60.0);
+    if (std::string(clip) == "cmu_ccrig_002_01.bvh") {  // 30 Hz: every other frame.
+      Tracks2d half;
+      half.has_joint = s.tracks.has_joint;
+      for (size_t f = 0; f < s.tracks.num_frames(); f += 2) {
+        half.frames.push_back(static_cast<int>(half.frames.size()));
+        half.times_s.push_back(s.tracks.times_s[f]);
+        half.points.push_back(s.tracks.points[f]);
+      }
+      s.tracks = half;
+    }
+    LegReconstructorOptions o;
+    auto in = PrepareInput(s.tracks, s.camera, o);
+    ASSERT_TRUE(in.ok()) << in.status().message();
+    ReconstructionReport first;
+    std::shared_ptr<SegmentEnd> end;
+    ASSERT_TRUE(SolveRobustSegment(*in, o, &first, 1, &end).ok());
+    ASSERT_TRUE(end != nullptr);
+    // Lengths 2 % longer than this segment's own, as the median of others may be.
+    SolverInput shared = *in;
+    shared.shared_scale = 1.02 * (first.thigh_m + first.shank_m);
+    shared.shared_thigh_ratio = first.thigh_m / (first.thigh_m + first.shank_m);
+    ReconstructionReport fresh_report, warm_report;
+    auto fresh = SolveRobustSegment(shared, o, &fresh_report);
+    auto warm = SolveRobustSegment(shared, o, &warm_report, 1, nullptr, end.get());
+    ASSERT_TRUE(fresh.ok() && warm.ok());
+    EXPECT_NEAR(warm_report.thigh_m + warm_report.shank_m, shared.shared_scale, 1e-12);
+    EXPECT_NEAR(warm_report.thigh_m / shared.shared_scale, shared.shared_thigh_ratio, 1e-12);
+    EXPECT_LT(warm_report.final_cost, 1.01 * fresh_report.final_cost);
+    double sum_mm = 0;
+    size_t count = 0;
+    for (size_t f = 0; f < warm->num_frames(); ++f) {
+      for (int j = 0; j < kNumJoints; ++j) {
+        if (!warm->has_joint[j]) continue;
+        sum_mm += 1e3 * (warm->positions[f][j] - fresh->positions[f][j]).norm();
+        ++count;
+      }
+    }
+    EXPECT_LT(sum_mm / count, 3.0) << "mean distance of the two solves' joints";
+  }
 }
 
 TEST(RobustSolver, FloorGivesTheScaleWhenLimbLengthsAreUnknown) {
