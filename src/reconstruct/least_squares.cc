@@ -913,6 +913,7 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
   double g_gn = 0, g_c = 0, h_gg = 0, h_gc = 0, h_cc = 0;  // g'gn, g'c, gn'H gn, gn'H c, c'H c.
   bool have_cauchy = false;  // The Cauchy step and its terms are for the current point.
   double predicted = 0;  // The model's decrease for the step.
+  bool newton_step = false;  // The dogleg's step is the full Gauss-Newton step.
   const char* why = "iteration limit";
   sum.termination = Summary::Termination::kNoConvergence;
   int failures = 0;
@@ -956,6 +957,7 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
       }
       double a = 0, b = 0;
       step = Dogleg(radius, &a, &b);
+      newton_step = a == 1.0 && b == 0.0;
       predicted = -(a * g_gn + b * g_c + 0.5 * (a * a * h_gg + 2.0 * a * b * h_gc + b * b * h_cc));
     } else if (SolveDamped(1.0 / radius, &step)) {
       // s'Hs = -g's - mu s'D^2 s, from (H + mu D^2) s = -g.
@@ -987,6 +989,13 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
       else cost = new_cost;
       sum.termination = Summary::Termination::kConvergence;
       why = "function tolerance";
+      break;
+    }
+    if (std::isfinite(new_cost) && dogleg && newton_step && quality >= 0.75 && o_.newton_tolerance > 0.0 &&
+        change <= o_.newton_tolerance * cost) {
+      cost = new_cost;
+      sum.termination = Summary::Termination::kConvergence;
+      why = "Newton tolerance";
       break;
     }
     if (std::isfinite(new_cost) && quality > 1e-3) {  // Accepted.

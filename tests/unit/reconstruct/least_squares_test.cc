@@ -55,7 +55,7 @@ struct Fit {
   LeastSquaresProblem::Summary summary;
 };
 
-Fit FitExp(const Samples& s, Minimiser minimiser, Step step, double cauchy = 0) {
+Fit FitExp(const Samples& s, Minimiser minimiser, Step step, double cauchy = 0, double newton_tolerance = 0) {
   Fit fit;
   LeastSquaresProblem p;
   const ceres::LossFunction* loss = cauchy > 0 ? p.AddLoss(std::make_unique<ceres::CauchyLoss>(cauchy)) : nullptr;
@@ -68,6 +68,7 @@ Fit FitExp(const Samples& s, Minimiser minimiser, Step step, double cauchy = 0) 
   o.step = step;
   o.function_tolerance = 1e-12;
   o.parameter_tolerance = 1e-12;
+  o.newton_tolerance = newton_tolerance;
   fit.summary = p.Solve(o);
   return fit;
 }
@@ -85,6 +86,25 @@ TEST(LeastSquares, FitsACurveToTheSameOptimumAsCeres) {
     EXPECT_NEAR(own.c, 0.1, 0.05);
     EXPECT_NEAR(own.summary.initial_cost, ref.summary.initial_cost, 1e-9 * ref.summary.initial_cost);
   }
+}
+
+// A full Gauss-Newton step as good as its model said, gaining less than the
+// Newton tolerance, ends the solve: sooner than the cost's relative change
+// alone, at a cost within that fraction of the optimum's.
+TEST(LeastSquares, TheNewtonToleranceStopsAtAWellModelledStepNearTheOptimum) {
+  const Samples s = MakeSamples(0);
+  const Fit full = FitExp(s, Minimiser::kOwn, Step::kDogleg);
+  for (double tolerance : {1e-2, 1e-3}) {
+    const Fit early = FitExp(s, Minimiser::kOwn, Step::kDogleg, 0, tolerance);
+    EXPECT_EQ(early.summary.termination, LeastSquaresProblem::Summary::Termination::kConvergence);
+    EXPECT_NE(early.summary.message.find("Newton tolerance"), std::string::npos) << early.summary.message;
+    EXPECT_LT(early.summary.iterations, full.summary.iterations);
+    EXPECT_GE(early.summary.final_cost, full.summary.final_cost);
+    EXPECT_LT(early.summary.final_cost, (1.0 + tolerance) * full.summary.final_cost);
+  }
+  // Levenberg-Marquardt's steps are damped, never the full step: not used there.
+  const Fit lm = FitExp(s, Minimiser::kOwn, Step::kLevenbergMarquardt, 0, 1e-2);
+  EXPECT_EQ(lm.summary.message.find("Newton tolerance"), std::string::npos) << lm.summary.message;
 }
 
 TEST(LeastSquares, ARobustLossGivesCeresOptimumAndResistsOutliers) {

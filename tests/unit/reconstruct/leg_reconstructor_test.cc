@@ -103,7 +103,9 @@ TEST(RobustSolver, OwnMinimiserStopsAtCeresOptimum) {
     }
   }
   // This 120 fps walk is solved at 30 fps, then at its full rate, each
-  // stopping at a relative cost change of 1e-4; the legs' splay (a
+  // stopping at a relative cost change of 1e-4 (the full rate also at a full
+  // Gauss-Newton step gaining under 5e-4, which Ceres does not have: at 1e-3
+  // the RMS reprojection came 0.0012 px above Ceres's); the legs' splay (a
   // sequence-wide angle the data hold loosely) leaves them up to ~5 mm apart
   // (the walk's MPJPE is ~20 mm).
   EXPECT_LT(worst, 6e-3) << "m";
