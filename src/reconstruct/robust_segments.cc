@@ -130,10 +130,22 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
       }
     }
     std::atomic<size_t> next{0};
-    const size_t jobs = pass == 0 && free_lengths ? probe.size() : segs.size();
+    // The jobs' segments: the probes (first pass), or all, the probes last
+    // (their second solve is short, so the threads finish together).
+    std::vector<size_t> order = probe;
+    if (!(pass == 0 && free_lengths)) {
+      order.clear();
+      for (size_t k = 0; k < segs.size(); ++k) {
+        if (!free_lengths || !ends[k]) order.push_back(k);
+      }
+      for (size_t k = 0; k < segs.size(); ++k) {
+        if (free_lengths && ends[k]) order.push_back(k);
+      }
+    }
+    const size_t jobs = order.size();
     auto work = [&] {
       for (size_t i = next++; i < jobs; i = next++) {
-        const size_t k = pass == 0 && free_lengths ? probe[i] : i;
+        const size_t k = order[i];
         const Segment& g = segs[k];
         if (!(pass == 1 && ends[k] && !shared)) {  // Nothing shared: the first solve stands.
           const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
@@ -162,8 +174,8 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
     }
     work();
     for (std::thread& th : pool) th.join();
-    for (size_t i = 0; i < jobs; ++i) {
-      const size_t k = pass == 0 && free_lengths ? probe[i] : i;
+    std::sort(order.begin(), order.end());  // The first failure in time, whatever the threads.
+    for (size_t k : order) {
       if (!results[k].ok()) return results[k].status();
     }
   }
