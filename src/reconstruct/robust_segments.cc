@@ -147,7 +147,7 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
       for (size_t i = next++; i < jobs; i = next++) {
         const size_t k = order[i];
         const Segment& g = segs[k];
-        // A probe whose lengths nothing shared keeps its first solve.
+        // Where no segment found lengths to share, a probe keeps its first solve.
         if (!(pass == 1 && ends[k] && !shared)) {
           const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
           SolverInput sub_in = base;
