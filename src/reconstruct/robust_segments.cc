@@ -82,9 +82,13 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   }
   const size_t total_work = free_lengths ? probe.size() + segs.size() : segs.size();
   const int threads = std::max(1, std::min<int>(options.num_threads, static_cast<int>(segs.size())));
-  // Where each probe's first solve ended: its second starts there, with the
-  // shared lengths, and runs only the last stage (docs/benchmarks.md, "The
-  // second pass from the first").
+  // With the scale from the floor, where each probe's first solve ended: its
+  // second starts there, with the shared lengths, and runs only the last
+  // stage. Not where only the thigh's share is shared (given lengths held
+  // loosely, or no floor): there a second solve from the start found other,
+  // better optima on two of four walks (docs/benchmarks.md, "The second pass
+  // from the first").
+  const bool restart = !given_lengths && in.world_from_extrinsics && !options.normalise;
   std::vector<std::shared_ptr<SegmentEnd>> ends(segs.size());
   size_t done = 0;
   std::mutex progress_mutex;
@@ -153,9 +157,8 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
           SolverInput sub_in = base;
           sub_in.tracks = &sub_tracks;
           sub_in.pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
-          results[k] =
-              SolveRobustSegment(sub_in, options, &reports[k], 1, pass == 0 && free_lengths ? &ends[k] : nullptr,
-                                 pass == 1 ? ends[k].get() : nullptr);
+          results[k] = SolveRobustSegment(sub_in, options, &reports[k], 1, pass == 0 && restart ? &ends[k] : nullptr,
+                                          pass == 1 ? ends[k].get() : nullptr);
         }
         if (pass == 1) ends[k].reset();
         if (progress) {
