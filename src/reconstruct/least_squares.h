@@ -58,11 +58,12 @@ class LeastSquaresProblem {
     // time, summed in the same order for any count).
     int threads = 1;
     double function_tolerance = 1e-6;   // Stop when a step changes the cost by less than this fraction.
-    // ... or (dogleg, when > 0) when a full Gauss-Newton step, as good as its
-    // model predicted (gain ratio >= 0.75), changes it by less than this.
-    double newton_tolerance = 0.0;
     double parameter_tolerance = 1e-7;  // ... or is shorter than this times |x|.
     double gradient_tolerance = 1e-10;  // ... or the gradient's largest entry is below this.
+    // ... or (the own minimiser's dogleg, when > 0) when a full Gauss-Newton
+    // step, as good as its model predicted (gain ratio >= 0.75), changes the
+    // cost by less than this fraction.
+    double newton_tolerance = 0.0;
   };
   struct Summary {
     enum class Termination { kConvergence, kNoConvergence, kFailure };
