@@ -88,12 +88,11 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   // loosely, or no floor): there a second solve from the start found other,
   // better optima on two of four walks (docs/benchmarks.md, "The second pass
   // from the first").
-  const bool restart = !given_lengths && in.world_from_extrinsics && !options.normalise;
+  const bool floor_scale = !given_lengths && in.world_from_extrinsics && !options.normalise;
   std::vector<std::shared_ptr<SegmentEnd>> ends(segs.size());
   size_t done = 0;
   std::mutex progress_mutex;
-  std::string shared_lengths;
-  bool shared = false;
+  std::string shared_lengths;  // The warning that says what was shared; empty when nothing was.
   for (int pass = 0; pass < passes; ++pass) {
     if (pass == 1) {
       std::vector<std::pair<double, double>> legs, ratios;  // (value, weight)
@@ -115,9 +114,8 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
           return v.back().first;
         };
         const double leg = weighted_median(legs), ratio = weighted_median(ratios);
-        if (!given_lengths && in.world_from_extrinsics && !options.normalise) base.shared_scale = leg;
+        if (floor_scale) base.shared_scale = leg;
         base.shared_thigh_ratio = ratio;
-        shared = true;
         const auto range = [](const std::vector<std::pair<double, double>>& v) {
           const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
           return FormatFixed(lo->first, 4) + " to " + FormatFixed(hi->first, 4);
@@ -140,10 +138,10 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
     if (!(pass == 0 && free_lengths)) {
       order.clear();
       for (size_t k = 0; k < segs.size(); ++k) {
-        if (!free_lengths || !ends[k]) order.push_back(k);
+        if (!ends[k]) order.push_back(k);
       }
       for (size_t k = 0; k < segs.size(); ++k) {
-        if (free_lengths && ends[k]) order.push_back(k);
+        if (ends[k]) order.push_back(k);
       }
     }
     const size_t jobs = order.size();
@@ -152,13 +150,14 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
         const size_t k = order[i];
         const Segment& g = segs[k];
         // Where no segment found lengths to share, a probe keeps its first solve.
-        if (!(pass == 1 && ends[k] && !shared)) {
+        if (!(pass == 1 && ends[k] && shared_lengths.empty())) {
           const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
           SolverInput sub_in = base;
           sub_in.tracks = &sub_tracks;
           sub_in.pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
-          results[k] = SolveRobustSegment(sub_in, options, &reports[k], 1, pass == 0 && restart ? &ends[k] : nullptr,
-                                          pass == 1 ? ends[k].get() : nullptr);
+          results[k] =
+              SolveRobustSegment(sub_in, options, &reports[k], 1, pass == 0 && floor_scale ? &ends[k] : nullptr,
+                                 pass == 1 ? ends[k].get() : nullptr);
         }
         if (pass == 1) ends[k].reset();
         if (progress) {

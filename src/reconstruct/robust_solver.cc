@@ -1466,10 +1466,13 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, in
 StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const LegReconstructorOptions& options,
                                                  ReconstructionReport* report, int threads,
                                                  std::shared_ptr<SegmentEnd>* end, const SegmentEnd* from) {
+  const auto keep_end = [end](const RobustSolver& solver) {
+    if (end != nullptr) *end = std::make_shared<SegmentEnd>(solver.End());
+  };
   if (from != nullptr) {
     RobustSolver solver(in, options);
     auto out = solver.RunFrom(*from, report, threads);
-    if (end != nullptr) *end = std::make_shared<SegmentEnd>(solver.End());
+    keep_end(solver);
     return out;
   }
   // Above ~40 fps, every k-th frame (about 30 fps) is solved first, then the
@@ -1481,7 +1484,7 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   if (k < 2 || n < 16 * k) {
     RobustSolver solver(in, options);
     auto out = solver.Run(report, threads);
-    if (end != nullptr) *end = std::make_shared<SegmentEnd>(solver.End());
+    keep_end(solver);
     return out;
   }
   Tracks2d coarse_tracks;
@@ -1501,7 +1504,7 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   GAITLIFT_RETURN_IF_ERROR(coarse.Run(&coarse_report, threads).status());
   RobustSolver fine(in, options);
   auto out = fine.RunFromCoarse(coarse, k, report, threads);
-  if (end != nullptr) *end = std::make_shared<SegmentEnd>(fine.End());
+  keep_end(fine);
   return out;
 }
 

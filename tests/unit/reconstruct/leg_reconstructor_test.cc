@@ -415,7 +415,7 @@ TEST(RobustSolver, TheSecondPassFromTheFirstLandsWhereAFreshSolveDoes) {
       Tracks2d half;
       half.has_joint = s.tracks.has_joint;
       for (size_t f = 0; f < s.tracks.num_frames(); f += 2) {
-        half.frames.push_back(static_cast<int>(half.frames.size()));
+        half.frames.push_back(static_cast<long long>(half.frames.size()));
         half.times_s.push_back(s.tracks.times_s[f]);
         half.points.push_back(s.tracks.points[f]);
       }
