@@ -149,16 +149,14 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
       for (size_t i = next++; i < jobs; i = next++) {
         const size_t k = order[i];
         const Segment& g = segs[k];
-        // Where no segment found lengths to share, a probe keeps its first solve.
-        if (!(pass == 1 && ends[k] && shared_lengths.empty())) {
-          const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
-          SolverInput sub_in = base;
-          sub_in.tracks = &sub_tracks;
-          sub_in.pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
-          results[k] =
-              SolveRobustSegment(sub_in, options, &reports[k], 1, pass == 0 && floor_scale ? &ends[k] : nullptr,
-                                 pass == 1 ? ends[k].get() : nullptr);
-        }
+        // A probe is solved again from where its first solve stopped (its
+        // coarse pass, when it has one), even with nothing shared.
+        const Tracks2d sub_tracks = SliceTracks(*in.tracks, static_cast<size_t>(g.begin), static_cast<size_t>(g.end));
+        SolverInput sub_in = base;
+        sub_in.tracks = &sub_tracks;
+        sub_in.pixels.assign(in.pixels.begin() + g.begin, in.pixels.begin() + g.end);
+        results[k] = SolveRobustSegment(sub_in, options, &reports[k], 1, pass == 0 && floor_scale ? &ends[k] : nullptr,
+                                        pass == 1 ? ends[k].get() : nullptr);
         if (pass == 1) ends[k].reset();
         if (progress) {
           std::lock_guard<std::mutex> lock(progress_mutex);

@@ -124,6 +124,8 @@ struct SegmentEnd {
   State state;
   double leg = 1.0;                 // RobustSolver::leg_.
   bool cycle_toward_state = false;  // The last stage was a full-rate pass after a coarse one.
+  int win_step = 0;                 // RobustSolver::win_.step.
+  int coarse_k = 0;                 // > 0: a coarse pass's end (every coarse_k-th frame), the full rate still to solve.
 };
 
 namespace {
@@ -162,12 +164,12 @@ class RobustSolver {
   // run): its state interpolated in time, then stage 1 at the full rate with
   // the gait-cycle prior pulling towards the coarse solve's legs one cycle
   // away (unary, so J'J stays banded).
-  StatusOr<JointTrajectories3d> RunFromCoarse(const RobustSolver& coarse, int k, ReconstructionReport* report,
+  StatusOr<JointTrajectories3d> RunFromCoarse(const SegmentEnd& coarse, int k, ReconstructionReport* report,
                                               int threads = 1);
   // The last stage again from where a solve of the same frames ended, with
   // this input's shared lengths.
   StatusOr<JointTrajectories3d> RunFrom(const SegmentEnd& end, ReconstructionReport* report, int threads = 1);
-  SegmentEnd End() const { return {state_, leg_, cycle_toward_state_}; }
+  SegmentEnd End() const { return {state_, leg_, cycle_toward_state_, win_.step, 0}; }
 
  private:
   Eigen::Vector3d Ray(int f, Joint j) const {  // World direction through the observed pixel.
@@ -178,6 +180,11 @@ class RobustSolver {
   bool Obs(int f, Joint j) const { return Has(in_.pixels[f][JointIndex(j)]); }
 
   void Initialise();
+  // This input's shared lengths (SolveRobust's second pass) in a state
+  // solved with its own: the scene scaled about the camera centre to the
+  // shared leg (the same image, only the floor's height moves), the
+  // thigh's share set.
+  void UseSharedLengths(State* s);
   // Leg and foot angles from the rays' crossings with the leg planes; with
   // feet_only the leg angles stay and only the feet are set.
   void InitialiseAngles(State* s, bool feet_only = false) const;
@@ -1346,15 +1353,16 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
   return out;
 }
 
-StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const RobustSolver& coarse, int k,
-                                                          ReconstructionReport* report, int threads) {
+StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const SegmentEnd& coarse, int k, ReconstructionReport* report,
+                                                          int threads) {
   eval_threads_ = threads;
-  const State& c = coarse.state_;
-  const int nc = coarse.n_;
+  const State& c = coarse.state;
+  const int nc = static_cast<int>(c.mid.size());
+  const int coarse_windows = static_cast<int>(c.win.size());
   State& s = state_;
   s = State();
   s.glob = c.glob;
-  leg_ = coarse.leg_;
+  leg_ = coarse.leg;
   s.period = c.period * k;
   s.thigh_sum_rad = c.thigh_sum_rad;
   s.foot_to_shank_rad[0] = c.foot_to_shank_rad[0];
@@ -1381,11 +1389,12 @@ StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const RobustSolver& co
   // Windows at the same times: the coarse ones interpolated.
   s.win.resize(win_.count);
   for (int kf = 0; kf < win_.count; ++kf) {
-    const double at = static_cast<double>(kf * win_.step) / (k * coarse.win_.step);
-    const int a = std::min(static_cast<int>(at), coarse.win_.count - 1), b = std::min(a + 1, coarse.win_.count - 1);
+    const double at = static_cast<double>(kf * win_.step) / (k * coarse.win_step);
+    const int a = std::min(static_cast<int>(at), coarse_windows - 1), b = std::min(a + 1, coarse_windows - 1);
     const double w = a == b ? 0.0 : std::min(1.0, at - a);
     for (int i = 0; i < kW; ++i) s.win[kf][i] = (1 - w) * c.win[a][i] + w * c.win[b][i];
   }
+  UseSharedLengths(&s);  // A probe's coarse pass found its own (SolveRobust).
   cycle_toward_state_ = true;
   BuildAndSolve(&state_, report, 1);
   if (report->termination == ReconstructionReport::Termination::kFailure) {
@@ -1394,27 +1403,28 @@ StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const RobustSolver& co
   return Output(state_, report);
 }
 
+void RobustSolver::UseSharedLengths(State* s) {
+  if (floor_scale_ && in_.shared_scale > 0) {
+    const double r = in_.shared_scale / s->glob[model::kScale];
+    for (auto& m : s->mid) {
+      for (int i = 0; i < 3; ++i) m[i] = centre_[i] + r * (m[i] - centre_[i]);
+    }
+    for (int g : {model::kHalfWidth, model::kToeLength, model::kHeelLength, model::kAnkleHeight, model::kBeltX,
+                  model::kBeltZ}) {
+      s->glob[g] *= r;
+    }
+    for (auto& w : s->win) w[model::kFloor] *= r;
+    s->glob[model::kScale] = leg_ = in_.shared_scale;
+  }
+  if (in_.shared_thigh_ratio > 0) s->glob[model::kThighRatio] = in_.shared_thigh_ratio;
+}
+
 StatusOr<JointTrajectories3d> RobustSolver::RunFrom(const SegmentEnd& end, ReconstructionReport* report, int threads) {
   eval_threads_ = threads;
   state_ = end.state;
   leg_ = end.leg;
   cycle_toward_state_ = end.cycle_toward_state;
-  State& s = state_;
-  if (floor_scale_ && in_.shared_scale > 0) {
-    // The scene scaled about the camera centre to the shared leg: the same
-    // image, only the floor's height moves.
-    const double r = in_.shared_scale / s.glob[model::kScale];
-    for (auto& m : s.mid) {
-      for (int i = 0; i < 3; ++i) m[i] = centre_[i] + r * (m[i] - centre_[i]);
-    }
-    for (int g : {model::kHalfWidth, model::kToeLength, model::kHeelLength, model::kAnkleHeight, model::kBeltX,
-                  model::kBeltZ}) {
-      s.glob[g] *= r;
-    }
-    for (auto& w : s.win) w[model::kFloor] *= r;
-    s.glob[model::kScale] = leg_ = in_.shared_scale;
-  }
-  if (in_.shared_thigh_ratio > 0) s.glob[model::kThighRatio] = in_.shared_thigh_ratio;
+  UseSharedLengths(&state_);
   BuildAndSolve(&state_, report, 1);
   if (report->termination == ReconstructionReport::Termination::kFailure) {
     return FailedPrecondition("the solver failed: " + report->message);
@@ -1477,7 +1487,8 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   };
   if (from != nullptr) {
     RobustSolver solver(in, options);
-    auto out = solver.RunFrom(*from, report, threads);
+    auto out = from->coarse_k > 0 ? solver.RunFromCoarse(*from, from->coarse_k, report, threads)
+                                  : solver.RunFrom(*from, report, threads);
     keep_end(solver);
     return out;
   }
@@ -1506,10 +1517,19 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   coarse_in.tracks = &coarse_tracks;
   coarse_in.fps = in.fps / k;
   RobustSolver coarse(coarse_in, options, /*coarse_pass=*/true);
+  if (end != nullptr) {
+    // Kept to be solved again (a probe for the shared lengths): the coarse
+    // pass finds them, and the full rate is solved once, with them
+    // (docs/benchmarks.md, "Probes stop at their coarse pass").
+    auto out = coarse.Run(report, threads);
+    *end = std::make_shared<SegmentEnd>(coarse.End());
+    (*end)->coarse_k = k;
+    return out;
+  }
   ReconstructionReport coarse_report = *report;
   GAITLIFT_RETURN_IF_ERROR(coarse.Run(&coarse_report, threads).status());
   RobustSolver fine(in, options);
-  auto out = fine.RunFromCoarse(coarse, k, report, threads);
+  auto out = fine.RunFromCoarse(coarse.End(), k, report, threads);
   keep_end(fine);
   return out;
 }

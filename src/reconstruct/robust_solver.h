@@ -40,8 +40,11 @@ struct SegmentEnd;
 // Solves one stretch of frames in one problem (robust_solver.cc), on up to
 // `threads` threads (2 at most are used: the initial facings side by side);
 // the result does not depend on them. With `end`, where the solve ended is
-// kept there; with `from` (an end of the same frames), the solve starts
-// there with `in`'s shared lengths and runs only its last stage.
+// kept there, and a solve with a coarse pass stops after it (its report
+// has the lengths; the trajectories are the coarse frames'); with `from`
+// (an end of the same frames), the solve starts there with `in`'s shared
+// lengths and runs only its last stage (the full-rate pass after a coarse
+// end).
 StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const LegReconstructorOptions& options,
                                                  ReconstructionReport* report, int threads = 1,
                                                  std::shared_ptr<SegmentEnd>* end = nullptr,

@@ -407,8 +407,9 @@ TEST(RobustSolver, ALongWalkIsSolvedAsWellAsItsFirstSeconds) {
 // alone, then with the lengths the segments share. The second solve starts
 // where the first ended (the scene scaled to the shared leg) and runs only
 // the last stage; it must land where a solve from the start with the shared
-// lengths does, holding them. At 60 Hz (a coarse pass, then the full rate)
-// and at 30 Hz (one solve).
+// lengths does, holding them. At 60 Hz the first solve stops after its
+// coarse pass and the second is the full-rate pass from there; at 30 Hz (one
+// solve) the second is its stage 1 again.
 TEST(RobustSolver, TheSecondPassFromTheFirstLandsWhereAFreshSolveDoes) {
   for (const char* clip : {"cmu_ccrig_007_04.bvh", "cmu_ccrig_002_01.bvh"}) {
     SCOPED_TRACE(clip);
