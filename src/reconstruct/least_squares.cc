@@ -8,10 +8,12 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <thread>
 #include <utility>
 
@@ -25,6 +27,9 @@ constexpr int kMinPartedVars = 600;
 constexpr int kMaxSeparatorShare = 8;
 // How long the second thread spins for its next job before it blocks (OwnMinimiser::Work).
 constexpr int kSpinPauses = 20000;
+// Analyses kept per thread (OwnMinimiser::Kept): a segment's solve builds
+// two or three problems of different structures, each met again in the next segment.
+constexpr size_t kKeptAnalyses = 3;
 
 std::atomic<const ReferenceMinimiser*> g_reference{nullptr};
 }  // namespace
@@ -128,7 +133,24 @@ class OwnMinimiser {
     int pair_offset = 0;      // Into pairs_ (H offsets of its locals' lower triangle).
     int block_offset = 0;     // Into xs_ and jacs_.
   };
+  // What Analyse finds for one structure of problem: the variables, the
+  // layout of J'J and of each residual's part in it, the two parts, and
+  // the factor's structure (after the first factorisation). With
+  // reuse_analyses, kept per thread for the next problems of the same
+  // structure: a long walk's segments repeat theirs (robust_solver.cc
+  // builds them alike), and the analysis is ~15 % of a segment's solve.
+  struct Analysis;
+  // The structure Analyse reads: per block its size, held entries and the
+  // rank of its ordering key; per residual its rows, blocks and the entries
+  // it uses; the ordering asked for. Equal signatures, equal analyses.
+  std::vector<int64_t> Signature() const;
+  static std::vector<std::shared_ptr<Analysis>>& Kept();  // This thread's, the last used first.
   void Analyse();
+  void Save(Analysis* a) const;
+  void Restore(const Analysis& a);
+  // The blocks' values and where each cost writes its Jacobians, and the
+  // vectors of the variables' size.
+  void Bind();
   // The blocks with free entries in AMD's order of the graph of blocks that
   // share a residual, numbered in `by_key` order (without `minimum_degree`:
   // in that order); then the held blocks. With two parts and a separator
@@ -177,6 +199,7 @@ class OwnMinimiser {
   SupernodalCholesky cholesky_;
   Eigen::VectorXd diag_values_;
   bool analysed_ = false;
+  std::shared_ptr<Analysis> analysis_;  // This problem's, as kept.
   // Per residual, per parameter block (from its layout's block_offset): the
   // values, and where the cost writes the block's Jacobian (nullptr when
   // the block is held constant); the cost function reads these directly.
@@ -340,6 +363,123 @@ std::vector<int> OwnMinimiser::FillReducingOrder(const std::vector<int>& by_key,
     if (node[b] < 0) order.push_back(b);
   }
   return order;
+}
+
+struct OwnMinimiser::Analysis {
+  std::vector<int64_t> signature;
+  int num_vars = 0;
+  std::vector<int> first_var, free;  // Per block.
+  int part_vars[2] = {0, 0};
+  std::vector<Layout> layout;
+  std::vector<int> vars, source, stride, pairs;
+  int max_rows = 0, max_params = 0, max_locals = 0;
+  size_t rows = 0;
+  std::vector<int> h_outer, h_inner;
+  std::vector<int> part[2];
+  std::vector<int> g_index;
+  std::vector<std::pair<int, int>> h_side, g_side;
+  size_t h_size = 0, g_size = 0;
+  bool has_symbolic = false;  // The factor's, from the first factorisation.
+  SupernodalCholesky::Symbolic symbolic;
+};
+
+std::vector<std::shared_ptr<OwnMinimiser::Analysis>>& OwnMinimiser::Kept() {
+  thread_local std::vector<std::shared_ptr<Analysis>> kept;
+  return kept;
+}
+
+std::vector<int64_t> OwnMinimiser::Signature() const {
+  const std::vector<LeastSquaresProblem::Block>& blocks = p_.blocks_;
+  const int nblocks = static_cast<int>(blocks.size());
+  // The keys enter Analyse only through comparisons with each other (and
+  // whether they are finite): their ranks, ties equal, stand for them.
+  std::vector<int> order(nblocks);
+  for (int i = 0; i < nblocks; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return blocks[a].key < blocks[b].key; });
+  std::vector<int> rank(nblocks);
+  int r = 0;
+  for (int i = 0; i < nblocks; ++i) {
+    const double key = blocks[order[i]].key;
+    if (i > 0 && key != blocks[order[i - 1]].key) ++r;
+    rank[order[i]] = std::isfinite(key) ? r : -1;
+  }
+  std::vector<int64_t> sig;
+  sig.reserve(2 + 3 * static_cast<size_t>(nblocks) + 8 * p_.residuals_.size());
+  sig.push_back(static_cast<int64_t>(o_.ordering));
+  sig.push_back(nblocks);
+  for (int i = 0; i < nblocks; ++i) {
+    int64_t held = 0;
+    for (int e : blocks[i].fixed) held |= int64_t{1} << e;
+    sig.push_back(blocks[i].size * 2 + (blocks[i].constant ? 1 : 0));
+    sig.push_back(held);
+    sig.push_back(rank[i]);
+  }
+  for (const LeastSquaresProblem::Residual& res : p_.residuals_) {
+    const auto* depends = dynamic_cast<const DependsOnEntries*>(res.cost.get());
+    sig.push_back(-1 - static_cast<int64_t>(res.cost->num_residuals()));  // Negative: where a residual starts.
+    for (size_t k = 0; k < res.blocks.size(); ++k) {
+      sig.push_back(res.blocks[k]);
+      sig.push_back(depends != nullptr ? static_cast<int64_t>(depends->UsedEntries(static_cast<int>(k))) : -1);
+    }
+  }
+  return sig;
+}
+
+void OwnMinimiser::Save(Analysis* a) const {
+  a->num_vars = num_vars_;
+  a->first_var.resize(p_.blocks_.size());
+  for (size_t i = 0; i < p_.blocks_.size(); ++i) a->first_var[i] = p_.blocks_[i].first_var;
+  a->free = free_;
+  a->part_vars[0] = part_vars_[0];
+  a->part_vars[1] = part_vars_[1];
+  a->layout = layout_;
+  a->vars = vars_;
+  a->source = source_;
+  a->stride = stride_;
+  a->pairs = pairs_;
+  a->max_rows = max_rows_;
+  a->max_params = max_params_;
+  a->max_locals = max_locals_;
+  a->rows = r_.size();
+  a->h_outer = h_outer_;
+  a->h_inner = h_inner_;
+  a->part[0] = part_[0];
+  a->part[1] = part_[1];
+  a->g_index = g_index_;
+  a->h_side = h_side_;
+  a->g_side = g_side_;
+  a->h_size = h_.size();
+  a->g_size = gbuf_.size();
+}
+
+void OwnMinimiser::Restore(const Analysis& a) {
+  num_vars_ = a.num_vars;
+  for (size_t i = 0; i < p_.blocks_.size(); ++i) p_.blocks_[i].first_var = a.first_var[i];
+  free_ = a.free;
+  part_vars_[0] = a.part_vars[0];
+  part_vars_[1] = a.part_vars[1];
+  layout_ = a.layout;
+  vars_ = a.vars;
+  source_ = a.source;
+  stride_ = a.stride;
+  pairs_ = a.pairs;
+  max_rows_ = a.max_rows;
+  max_params_ = a.max_params;
+  max_locals_ = a.max_locals;
+  r_.assign(a.rows, 0.0);
+  h_outer_ = a.h_outer;
+  h_inner_ = a.h_inner;
+  part_[0] = a.part[0];
+  part_[1] = a.part[1];
+  g_index_ = a.g_index;
+  h_side_ = a.h_side;
+  g_side_ = a.g_side;
+  h_.assign(a.h_size, 0.0);
+  gbuf_.assign(a.g_size, 0.0);
+  jac_.assign(static_cast<size_t>(max_rows_) * max_params_, 0.0);
+  local_.assign(static_cast<size_t>(max_rows_) * max_locals_, 0.0);
+  jac1_ = jac_;
+  local1_ = local_;
 }
 
 void OwnMinimiser::Analyse() {
@@ -529,6 +669,12 @@ void OwnMinimiser::Analyse() {
   jac1_ = jac_;
   local1_ = local_;
   Partition();
+}
+
+void OwnMinimiser::Bind() {
+  const std::vector<LeastSquaresProblem::Block>& blocks = p_.blocks_;
+  xs_.clear();
+  jacs_.clear();
   for (int part = 0; part < 2; ++part) {
     double* jac = part == 0 ? jac_.data() : jac1_.data();
     for (int i : part_[part]) {
@@ -853,7 +999,15 @@ bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
     v[h_outer_[c]] += mu * d2_[c];
   }
   if (!analysed_) {
-    cholesky_.Analyse(num_vars_, h_outer_.data(), h_inner_.data(), part_vars_[0], part_vars_[1]);
+    if (analysis_ && analysis_->has_symbolic) {
+      cholesky_.Adopt(analysis_->symbolic, h_outer_.data(), h_inner_.data());
+    } else {
+      cholesky_.Analyse(num_vars_, h_outer_.data(), h_inner_.data(), part_vars_[0], part_vars_[1]);
+      if (analysis_) {
+        analysis_->symbolic = cholesky_.symbolic();
+        analysis_->has_symbolic = true;
+      }
+    }
     analysed_ = true;
   }
   *step = -g_;
@@ -886,7 +1040,28 @@ Eigen::VectorXd OwnMinimiser::Dogleg(double radius, double* a, double* b) const 
 
 OwnMinimiser::Summary OwnMinimiser::Run() {
   Summary sum;
-  Analyse();
+  if (!o_.reuse_analyses) {
+    Analyse();
+  } else {
+    std::vector<int64_t> signature = Signature();
+    std::vector<std::shared_ptr<Analysis>>& kept = Kept();
+    const auto same = std::find_if(kept.begin(), kept.end(),
+                                   [&](const std::shared_ptr<Analysis>& a) { return a->signature == signature; });
+    if (same != kept.end()) {
+      std::rotate(kept.begin(), same, same + 1);
+      analysis_ = kept.front();
+      Restore(*analysis_);
+      sum.analysis_reused = true;
+    } else {
+      Analyse();
+      analysis_ = std::make_shared<Analysis>();
+      analysis_->signature = std::move(signature);
+      Save(analysis_.get());
+      kept.insert(kept.begin(), analysis_);
+      if (kept.size() > kKeptAnalyses) kept.pop_back();
+    }
+  }
+  Bind();
   if (o_.threads > 1 && !part_[1].empty()) {
     worker_ = std::thread([this] { Work(); });
     run_both_ = [this](const std::function<void()>& first, const std::function<void()>& second) {

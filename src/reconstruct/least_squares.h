@@ -57,6 +57,10 @@ class LeastSquaresProblem {
     // minimiser uses two at most: the residuals fall in two fixed parts by
     // time, summed in the same order for any count).
     int threads = 1;
+    // Own minimiser: keep this problem's analysis (per thread, the last
+    // few) and take a kept one for a problem of the same structure: the
+    // segments of a long input, built alike (the same bytes either way).
+    bool reuse_analyses = false;
     double function_tolerance = 1e-6;   // Stop when a step changes the cost by less than this fraction.
     double parameter_tolerance = 1e-7;  // ... or is shorter than this times |x|.
     double gradient_tolerance = 1e-10;  // ... or the gradient's largest entry is below this.
@@ -72,6 +76,9 @@ class LeastSquaresProblem {
     double initial_cost = 0.0;   // 1/2 sum of robustified squared residuals.
     double final_cost = 0.0;
     std::string message;         // One line, like Ceres's BriefReport.
+    // Own minimiser, reuse_analyses: the analysis of a problem of the same
+    // structure solved before on this thread was used.
+    bool analysis_reused = false;
   };
 
   LeastSquaresProblem();

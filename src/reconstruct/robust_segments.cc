@@ -63,6 +63,7 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   // tracks twice over: 800 MB at 1M frames). A copy of `in` with all the
   // pixels would make memory quadratic in the length: assign keeps capacity.
   SolverInput base = in;
+  base.segment_of_many = true;
   std::vector<std::array<Eigen::Vector2d, kNumJoints>>().swap(base.pixels);
   std::vector<StatusOr<JointTrajectories3d>> results(segs.size(), Status(Internal("segment not solved")));
   std::vector<ReconstructionReport> reports(segs.size());

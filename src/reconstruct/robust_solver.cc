@@ -874,13 +874,19 @@ void RobustSolver::AddStanceSlip(const Build& b) const {
     for (int side = 0; side < 2; ++side) {
       if (s->stance[side].empty()) continue;
       for (int f = 0; f + gap < n_; f += gap) {
-        if (!s->stance[side][f] || !s->stance[side][f + gap]) continue;
+        // In a segment of a long input every pair of frames, weighted 0
+        // where not both stand: the problem's structure then does not
+        // follow the stance labels, and the segments share their analyses
+        // (least_squares.cc; docs/benchmarks.md, "Segments share their analyses").
+        const bool stands = s->stance[side][f] && s->stance[side][f + gap];
+        if (!stands && !in_.segment_of_many) continue;
         const int ka = win_.Index(f);
         const double w0 = win_.Weight(f), w1 = static_cast<double>(f + gap - ka * win_.step) / win_.step;
         if (w1 > 1.0) continue;
-        problem.AddResidualBlock(new model::AnkleSlipCost(model::AnkleSlip{w0, w1, side, inv_slip, gap * dt}),
-                                 slip_loss, s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
-                                 s->leg[side][f + gap].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
+        problem.AddResidualBlock(
+            new model::AnkleSlipCost(model::AnkleSlip{w0, w1, side, stands ? inv_slip : 0.0, gap * dt}), slip_loss,
+            s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(), s->leg[side][f + gap].data(),
+            s->win[ka].data(), s->win[ka + 1].data(), glob);
       }
     }
   }
@@ -1241,6 +1247,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
                                                                : LeastSquaresProblem::Ordering::kMinimumDegree;
   so.max_iterations = max_iterations > 0 ? max_iterations : o_.max_iterations;
   so.threads = eval_threads_;  // Bytes never depend on them.
+  so.reuse_analyses = in_.segment_of_many;
   // Relative change of the cost: 1e-3 for a stage-0 solve that compares no
   // facings (stage 1 refines all it found), 1e-4 for a coarse solve and the
   // full-rate pass that starts at its optimum, else 1e-5 (docs/benchmarks.md,

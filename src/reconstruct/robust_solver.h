@@ -25,6 +25,10 @@ struct SolverInput {
   // With the scale from the floor: the leg length the subject's height
   // suggests (Winter's ratios), a prior on the scale; 0 for none.
   double height_leg_m = 0.0;
+  // One of a long input's segments (robust_segments.cc): its problems are
+  // built alike whatever the stance labels, and the minimiser keeps their
+  // analyses for the next segment's.
+  bool segment_of_many = false;
 };
 
 StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraModel& camera,

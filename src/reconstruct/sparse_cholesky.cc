@@ -133,8 +133,6 @@ void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner, int 
     const long long m = row_start_[s + 1] - row_start_[s], w = last + 1 - f;
     panel_start_[s + 1] = panel_start_[s] + m * w;
   }
-  const size_t panel_bytes = (static_cast<size_t>(panel_start_[ns]) * sizeof(double) + 63) / 64 * 64;
-  panel_.reset(static_cast<double*>(std::aligned_alloc(64, std::max<size_t>(panel_bytes, 64))));
   part_end_[0] = parts ? of_column_[a] : 0;
   part_end_[1] = parts ? (b < n ? of_column_[b] : ns) : 0;
   separator_ = parts ? b : 0;
@@ -144,6 +142,34 @@ void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner, int 
     const int m = row_start_[s + 1] - row_start_[s];
     separator_row_[s] = static_cast<int>(std::lower_bound(rs, rs + m, separator_) - rs);
   }
+  Prepare();
+}
+
+SupernodalCholesky::Symbolic SupernodalCholesky::symbolic() const {
+  return {n_,         first_,        of_column_, row_start_, rows_, panel_start_, {part_end_[0], part_end_[1]},
+          separator_, separator_row_};
+}
+
+void SupernodalCholesky::Adopt(const Symbolic& sym, const int* outer, const int* inner) {
+  n_ = sym.n;
+  outer_ = outer;
+  inner_ = inner;
+  first_ = sym.first;
+  of_column_ = sym.of_column;
+  row_start_ = sym.row_start;
+  rows_ = sym.rows;
+  panel_start_ = sym.panel_start;
+  part_end_[0] = sym.part_end[0];
+  part_end_[1] = sym.part_end[1];
+  separator_ = sym.separator;
+  separator_row_ = sym.separator_row;
+  Prepare();
+}
+
+void SupernodalCholesky::Prepare() {
+  const int n = n_, ns = num_supernodes();
+  const size_t panel_bytes = (static_cast<size_t>(panel_start_[ns]) * sizeof(double) + 63) / 64 * 64;
+  panel_.reset(static_cast<double*>(std::aligned_alloc(64, std::max<size_t>(panel_bytes, 64))));
   for (int part = 0; part < 2; ++part) {
     relative_[part].assign(n, 0);
     head_[part].assign(ns, -1);

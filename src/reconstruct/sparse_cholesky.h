@@ -50,12 +50,28 @@ class SupernodalCholesky {
   // in the same order as Factorise then Solve.
   bool FactoriseAndSolve(const double* values, Eigen::VectorXd* b, const RunBoth* both = nullptr);
 
+  // The structure Analyse finds (the supernodes, L's rows, the parts): an
+  // identical pattern needs no second analysis (the minimiser keeps these
+  // for the problems it sees again, least_squares.cc).
+  struct Symbolic {
+    int n = 0;
+    std::vector<int> first, of_column, row_start, rows;
+    std::vector<long long> panel_start;
+    int part_end[2] = {0, 0};
+    int separator = 0;
+    std::vector<int> separator_row;
+  };
+  Symbolic symbolic() const;
+  // As Analyse of the pattern `sym` was found for (outer, inner: that pattern, kept by the caller).
+  void Adopt(const Symbolic& sym, const int* outer, const int* inner);
+
   int num_supernodes() const { return static_cast<int>(first_.size()) - 1; }
   long long nonzeros() const { return panel_start_.empty() ? 0 : panel_start_.back(); }  // Stored entries of L (panels).
   bool has_parts() const { return part_end_[0] > 0; }
 
  private:
   bool Factorise(const double* values, double* forward, const RunBoth* both);
+  void Prepare();  // The panels' storage and the factorisation's scratch, for the structure found.
   // Supernodes [begin, end) of part `part` (0 or 1), or of the separator
   // (part 2, after both parts: their updates come from both lists).
   bool FactoriseRange(int begin, int end, int part, const double* values, double* forward);

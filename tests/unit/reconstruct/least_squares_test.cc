@@ -10,6 +10,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace gaitlift::reconstruct {
@@ -258,6 +259,67 @@ TEST(LeastSquares, TwoThreadsGiveTheSameBytesAsOne) {
     const auto ref = SmoothTrack(Minimiser::kCeres, order, 1, &offset_ref);
     EXPECT_NEAR(offset1[0], offset_ref[0], 1e-6);
     EXPECT_NEAR(one[100][1], ref[100][1], 1e-6);
+  }
+}
+
+// A track of `n` noisy samples (from `seed`) smoothed; the solve's summary.
+LeastSquaresProblem::Summary SmoothTrackSummary(int seed, int n, int threads, LeastSquaresProblem::Ordering ordering,
+                                                std::vector<std::array<double, 2>>* x, bool reuse = true) {
+  x->assign(n, {0.0, 0.0});
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  LeastSquaresProblem p;
+  for (int t = 0; t < n; ++t) {
+    const double z[2] = {std::cos(t * 0.05) + noise(rng), 0.5 * std::sin(t * 0.03) + noise(rng)};
+    p.AddResidualBlock(new ceres::AutoDiffCostFunction<Data, 2, 2>(new Data{{z[0], z[1]}}), nullptr, (*x)[t].data());
+  }
+  for (int t = 1; t + 1 < n; ++t) {
+    p.AddResidualBlock(new ceres::AutoDiffCostFunction<Smooth, 2, 2, 2, 2>(new Smooth), nullptr, (*x)[t - 1].data(),
+                       (*x)[t].data(), (*x)[t + 1].data());
+  }
+  for (int t = 0; t < n; ++t) p.SetOrderingKey((*x)[t].data(), 1000.0 * seed + t);  // Other keys, the same order.
+  LeastSquaresProblem::Options o;
+  o.function_tolerance = 1e-12;
+  o.parameter_tolerance = 1e-12;
+  o.threads = threads;
+  o.ordering = ordering;
+  o.reuse_analyses = reuse;
+  return p.Solve(o);
+}
+
+// Asked to (reuse_analyses), the minimiser keeps, per thread, the analysis
+// of the last problems it solved; one of the same structure (other values,
+// other keys in the same order) reuses it, and gives the bytes a solve on a
+// fresh thread does. In two parts (2,000 frames) and one (200), in time
+// order and minimum degree.
+TEST(LeastSquares, AProblemOfAStructureSolvedBeforeReusesItsAnalysisForTheSameBytes) {
+  for (const int n : {2000, 200}) {
+    for (const auto ordering : {LeastSquaresProblem::Ordering::kKeys, LeastSquaresProblem::Ordering::kMinimumDegree}) {
+      for (const int threads : {1, 2}) {
+        SCOPED_TRACE(::testing::Message()
+                     << n << " frames, ordering " << static_cast<int>(ordering) << ", " << threads << " threads");
+        std::vector<std::array<double, 2>> fresh, first, again, other;
+        LeastSquaresProblem::Summary fresh_summary, first_summary, again_summary, other_summary;
+        std::thread([&] { fresh_summary = SmoothTrackSummary(6, n, threads, ordering, &fresh); }).join();
+        std::thread([&] {
+          first_summary = SmoothTrackSummary(5, n, threads, ordering, &first);
+          again_summary = SmoothTrackSummary(6, n, threads, ordering, &again);
+          other_summary = SmoothTrackSummary(6, n + 1, threads, ordering, &other);  // Another structure.
+        }).join();
+        EXPECT_FALSE(fresh_summary.analysis_reused);
+        EXPECT_FALSE(first_summary.analysis_reused);
+        EXPECT_TRUE(again_summary.analysis_reused);
+        EXPECT_FALSE(other_summary.analysis_reused);
+        std::vector<std::array<double, 2>> unasked;
+        EXPECT_FALSE(SmoothTrackSummary(6, n, threads, ordering, &unasked, /*reuse=*/false).analysis_reused);
+        for (int t = 0; t < n; ++t) EXPECT_EQ(unasked[t], fresh[t]) << "t " << t;
+        EXPECT_EQ(again_summary.termination, LeastSquaresProblem::Summary::Termination::kConvergence);
+        EXPECT_EQ(again_summary.iterations, fresh_summary.iterations);
+        EXPECT_EQ(again_summary.final_cost, fresh_summary.final_cost);
+        for (int t = 0; t < n; ++t) EXPECT_EQ(again[t], fresh[t]) << "t " << t;
+        EXPECT_NE(first[n / 2], again[n / 2]);  // The data differ.
+      }
+    }
   }
 }
 
