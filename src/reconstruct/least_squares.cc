@@ -953,6 +953,11 @@ bool OwnMinimiser::EvaluatePart(int part, bool linearise) {
       const double* jc = jac + src[c];
       for (int row = 0; row < m; ++row) J[c * m + row] = jc[row * stride[c]];
     }
+    // A residual without slope here adds nothing to J'J or J'r (a link
+    // weighted 0: robust_solver.cc's stance slip off stance).
+    bool flat = true;
+    for (int k = 0; k < m * n && flat; ++k) flat = J[k] == 0.0;
+    if (flat) continue;
     Eigen::Map<Eigen::MatrixXd> Jm(J, m, n);
     Eigen::Map<Eigen::VectorXd> rv(r, m);
     if (alpha_sq != 0.0) {

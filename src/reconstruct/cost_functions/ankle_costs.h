@@ -10,6 +10,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -60,6 +61,13 @@ class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid,
   }
 
   bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
+    if (slip_.inv_sigma == 0.0) {  // A link weighted 0 (not both frames stand): nothing to compute.
+      residuals[0] = residuals[1] = 0.0;
+      for (int b = 0; jacobians != nullptr && b < 7; ++b) {
+        if (jacobians[b] != nullptr) std::fill(jacobians[b], jacobians[b] + 2 * parameter_block_sizes()[b], 0.0);
+      }
+      return true;
+    }
     if (jacobians == nullptr) return slip_(p[0], p[1], p[2], p[3], p[4], p[5], p[6], residuals);
     const int side = slip_.side;
     std::array<AnkleChain, 2> a;  // The earlier frame, the later.
