@@ -128,9 +128,9 @@ class OwnMinimiser {
   struct Layout {  // Of one residual block.
     int rows = 0;
     int residual_offset = 0;  // Into r_.
-    int local_offset = 0;     // Into vars_ (its variables, block by block).
+    int local_offset = 0;     // Into st_.vars (its variables, block by block).
     int locals = 0;
-    int pair_offset = 0;      // Into pairs_ (H offsets of its locals' lower triangle).
+    int pair_offset = 0;      // Into st_.pairs (H offsets of its locals' lower triangle).
     int block_offset = 0;     // Into xs_ and jacs_.
   };
   // What Analyse finds for one structure of problem: the variables, the
@@ -148,8 +148,8 @@ class OwnMinimiser {
   void Analyse();
   void Save(Analysis* a) const;
   void Restore(const Analysis& a);
-  // The blocks' values and where each cost writes its Jacobians, and the
-  // vectors of the variables' size.
+  // The scratch for the structure, the blocks' values and where each cost
+  // writes its Jacobians, and the vectors of the variables' size.
   void Bind();
   // The blocks with free entries in AMD's order of the graph of blocks that
   // share a residual, numbered in `by_key` order (without `minimum_degree`:
@@ -184,14 +184,26 @@ class OwnMinimiser {
 
   LeastSquaresProblem& p_;
   const LeastSquaresProblem::Options& o_;
-  int num_vars_ = 0;
-  std::vector<Layout> layout_;
-  std::vector<int> vars_;    // Per residual, per local column: the variable,
-  std::vector<int> source_, stride_;  // where its column starts in the cost's Jacobians and their row stride.
-  std::vector<int> pairs_;   // Per residual, per local pair (i >= j): offset into h_'s values.
-  int max_rows_ = 0, max_params_ = 0, max_locals_ = 0;
-  std::vector<int> free_;  // Free entries per block.
-  std::vector<int> h_outer_, h_inner_;  // J'J's lower triangle, compressed columns (diagonal first: h_[h_outer_[c]]).
+  // What Analyse finds (the first variable of each block is kept in the block).
+  struct Structure {
+    int num_vars = 0;
+    std::vector<Layout> layout;
+    std::vector<int> vars;            // Per residual, per local column: the variable,
+    std::vector<int> source, stride;  // where its column starts in the cost's Jacobians and their row stride.
+    std::vector<int> pairs;           // Per residual, per local pair (i >= j): offset into h_'s values.
+    int max_rows = 0, max_params = 0, max_locals = 0;
+    size_t rows = 0;                    // Of all the residuals.
+    std::vector<int> free;              // Free entries per block.
+    std::vector<int> h_outer, h_inner;  // J'J's lower triangle, compressed columns (diagonal first: h_[h_outer[c]]).
+    // The two parts (Partition): their residuals, where each local column's
+    // J'r goes in gbuf_ (g, then the side entries), and the side entries to
+    // sum in (into H's values, into g).
+    std::vector<int> part[2];
+    std::vector<int> g_index;
+    std::vector<std::pair<int, int>> h_side, g_side;  // (entry, side entry)
+    int part_vars[2] = {0, 0};  // The factorisation's parts end at these variables (SupernodalCholesky::Analyse).
+  };
+  Structure st_;
   std::vector<double> h_;
   Eigen::VectorXd g_, d2_;   // J'r; the clamped diagonal of J'J (the metric).
   Eigen::VectorXd gn_, cauchy_;  // The dogleg's two steps (in variables).
@@ -209,14 +221,8 @@ class OwnMinimiser {
   // Aligned (sparse_cholesky.h): Eigen's vector kernels on them must not
   // round by where the heap put them.
   AlignedVector r_, jac_, local_;
-  // The two parts (Partition): their residuals, where each local column's
-  // J'r goes in gbuf_ (g, then the side entries), and the side entries to
-  // sum in (into H's values, into g).
-  std::vector<int> part_[2];
-  std::vector<int> g_index_;
-  std::vector<double> gbuf_;
-  std::vector<std::pair<int, int>> h_side_, g_side_;  // (entry, side entry)
-  AlignedVector jac1_, local1_;                       // The second part's scratch.
+  std::vector<double> gbuf_;     // J'r, then the second part's side entries (Structure::g_side).
+  AlignedVector jac1_, local1_;  // The second part's scratch.
   double part_cost_[2] = {0, 0};
   bool part_ok_[2] = {true, true};
   // The second thread, when the options give two. jobs_ counts the jobs
@@ -232,7 +238,6 @@ class OwnMinimiser {
   std::atomic<int> jobs_{0}, open_{-1}, done_{0}, signal_{0};
   const std::function<void()>* job_ = nullptr;
   SupernodalCholesky::RunBoth run_both_;  // RunBoth, for the factorisation's two parts.
-  int part_vars_[2] = {0, 0};  // The factorisation's parts end at these variables (SupernodalCholesky::Analyse).
   std::atomic<bool> stop_{false};
 };
 
@@ -367,19 +372,9 @@ std::vector<int> OwnMinimiser::FillReducingOrder(const std::vector<int>& by_key,
 
 struct OwnMinimiser::Analysis {
   std::vector<int64_t> signature;
-  int num_vars = 0;
-  std::vector<int> first_var, free;  // Per block.
-  int part_vars[2] = {0, 0};
-  std::vector<Layout> layout;
-  std::vector<int> vars, source, stride, pairs;
-  int max_rows = 0, max_params = 0, max_locals = 0;
-  size_t rows = 0;
-  std::vector<int> h_outer, h_inner;
-  std::vector<int> part[2];
-  std::vector<int> g_index;
-  std::vector<std::pair<int, int>> h_side, g_side;
-  size_t h_size = 0, g_size = 0;
-  bool has_symbolic = false;  // The factor's, from the first factorisation.
+  Structure structure;
+  std::vector<int> first_var;  // Per block.
+  bool has_symbolic = false;   // The factor's, from the first factorisation.
   SupernodalCholesky::Symbolic symbolic;
 };
 
@@ -426,60 +421,14 @@ std::vector<int64_t> OwnMinimiser::Signature() const {
 }
 
 void OwnMinimiser::Save(Analysis* a) const {
-  a->num_vars = num_vars_;
+  a->structure = st_;
   a->first_var.resize(p_.blocks_.size());
   for (size_t i = 0; i < p_.blocks_.size(); ++i) a->first_var[i] = p_.blocks_[i].first_var;
-  a->free = free_;
-  a->part_vars[0] = part_vars_[0];
-  a->part_vars[1] = part_vars_[1];
-  a->layout = layout_;
-  a->vars = vars_;
-  a->source = source_;
-  a->stride = stride_;
-  a->pairs = pairs_;
-  a->max_rows = max_rows_;
-  a->max_params = max_params_;
-  a->max_locals = max_locals_;
-  a->rows = r_.size();
-  a->h_outer = h_outer_;
-  a->h_inner = h_inner_;
-  a->part[0] = part_[0];
-  a->part[1] = part_[1];
-  a->g_index = g_index_;
-  a->h_side = h_side_;
-  a->g_side = g_side_;
-  a->h_size = h_.size();
-  a->g_size = gbuf_.size();
 }
 
 void OwnMinimiser::Restore(const Analysis& a) {
-  num_vars_ = a.num_vars;
+  st_ = a.structure;
   for (size_t i = 0; i < p_.blocks_.size(); ++i) p_.blocks_[i].first_var = a.first_var[i];
-  free_ = a.free;
-  part_vars_[0] = a.part_vars[0];
-  part_vars_[1] = a.part_vars[1];
-  layout_ = a.layout;
-  vars_ = a.vars;
-  source_ = a.source;
-  stride_ = a.stride;
-  pairs_ = a.pairs;
-  max_rows_ = a.max_rows;
-  max_params_ = a.max_params;
-  max_locals_ = a.max_locals;
-  r_.assign(a.rows, 0.0);
-  h_outer_ = a.h_outer;
-  h_inner_ = a.h_inner;
-  part_[0] = a.part[0];
-  part_[1] = a.part[1];
-  g_index_ = a.g_index;
-  h_side_ = a.h_side;
-  g_side_ = a.g_side;
-  h_.assign(a.h_size, 0.0);
-  gbuf_.assign(a.g_size, 0.0);
-  jac_.assign(static_cast<size_t>(max_rows_) * max_params_, 0.0);
-  local_.assign(static_cast<size_t>(max_rows_) * max_locals_, 0.0);
-  jac1_ = jac_;
-  local1_ = local_;
 }
 
 void OwnMinimiser::Analyse() {
@@ -490,22 +439,22 @@ void OwnMinimiser::Analyse() {
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return blocks[a].key < blocks[b].key; });
   std::array<int, 2> parts{0, 0};
   order = FillReducingOrder(order, o_.ordering == LeastSquaresProblem::Ordering::kMinimumDegree, &parts);
-  free_.assign(nblocks, 0);
+  st_.free.assign(nblocks, 0);
   for (int i : order) {
     LeastSquaresProblem::Block& b = blocks[i];
     b.first_var = -1;
     if (b.constant || static_cast<int>(b.fixed.size()) == b.size) continue;
-    b.first_var = num_vars_;
-    free_[i] = b.size - static_cast<int>(b.fixed.size());
-    num_vars_ += free_[i];
+    b.first_var = st_.num_vars;
+    st_.free[i] = b.size - static_cast<int>(b.fixed.size());
+    st_.num_vars += st_.free[i];
   }
   // The order's first parts[0] blocks, then parts[1], are the factorisation's parts.
-  part_vars_[0] = part_vars_[1] = 0;
+  st_.part_vars[0] = st_.part_vars[1] = 0;
   if (parts[0] > 0 && parts[1] > 0) {
-    part_vars_[0] = blocks[order[parts[0]]].first_var;
-    part_vars_[1] = parts[0] + parts[1] < nblocks && blocks[order[parts[0] + parts[1]]].first_var >= 0
-                        ? blocks[order[parts[0] + parts[1]]].first_var
-                        : num_vars_;
+    st_.part_vars[0] = blocks[order[parts[0]]].first_var;
+    st_.part_vars[1] = parts[0] + parts[1] < nblocks && blocks[order[parts[0] + parts[1]]].first_var >= 0
+                           ? blocks[order[parts[0] + parts[1]]].first_var
+                           : st_.num_vars;
   }
   // Per block: its first variable, and which of its entries are free.
   std::vector<int> first(nblocks);
@@ -519,7 +468,7 @@ void OwnMinimiser::Analyse() {
   auto fv = [&](int bi) { return first[bi]; };
   // J'J's lower triangle, block by block: per block B, the later blocks
   // that share a residual with it (compressed: later[after[B] ..]).
-  layout_.resize(p_.residuals_.size());
+  st_.layout.resize(p_.residuals_.size());
   std::vector<int> after(nblocks + 1, 0), later;
   int rows = 0;
   size_t num_locals = 0, num_pairs = 0;
@@ -541,7 +490,7 @@ void OwnMinimiser::Analyse() {
         }
       }
       if (pass == 1) continue;
-      Layout& l = layout_[i];
+      Layout& l = st_.layout[i];
       l.rows = p_.residuals_[i].cost->num_residuals();
       l.residual_offset = rows;
       rows += l.rows;
@@ -549,16 +498,16 @@ void OwnMinimiser::Analyse() {
       size_t locals = 0;  // At most: the cost may use fewer entries (DependsOnEntries).
       for (int bi : rb) {
         params += blocks[bi].size;
-        locals += static_cast<size_t>(free_[bi]);
+        locals += static_cast<size_t>(st_.free[bi]);
       }
       num_locals += locals;
       num_pairs += locals * (locals + 1) / 2;
-      max_rows_ = std::max(max_rows_, l.rows);
-      max_params_ = std::max(max_params_, params);
-      max_locals_ = std::max(max_locals_, static_cast<int>(locals));
+      st_.max_rows = std::max(st_.max_rows, l.rows);
+      st_.max_params = std::max(st_.max_params, params);
+      st_.max_locals = std::max(st_.max_locals, static_cast<int>(locals));
     }
   }
-  r_.assign(rows, 0.0);
+  st_.rows = static_cast<size_t>(rows);
   // Each block's later blocks in variable order, once; run[k] is where
   // later[k]'s rows start below the block's own in each of its columns.
   std::vector<int> begin(nblocks), end(nblocks), run(later.size()), below(nblocks, 0);
@@ -569,41 +518,40 @@ void OwnMinimiser::Analyse() {
     end[bi] = static_cast<int>(std::unique(later.begin() + after[bi], later.begin() + after[bi + 1]) - later.begin());
     for (int k = begin[bi]; k < end[bi]; ++k) {
       run[k] = below[bi];
-      below[bi] += free_[later[k]];
+      below[bi] += st_.free[later[k]];
     }
   }
   // Column c of block B: B's rows from c on, then the later blocks' rows.
-  h_outer_.assign(num_vars_ + 1, 0);
+  st_.h_outer.assign(st_.num_vars + 1, 0);
   for (int bi = 0; bi < nblocks; ++bi) {
-    for (int c = 0; c < free_[bi]; ++c) h_outer_[fv(bi) + c + 1] = (free_[bi] - c) + below[bi];
+    for (int c = 0; c < st_.free[bi]; ++c) st_.h_outer[fv(bi) + c + 1] = (st_.free[bi] - c) + below[bi];
   }
-  for (int c = 0; c < num_vars_; ++c) h_outer_[c + 1] += h_outer_[c];
-  h_inner_.resize(h_outer_[num_vars_]);
+  for (int c = 0; c < st_.num_vars; ++c) st_.h_outer[c + 1] += st_.h_outer[c];
+  st_.h_inner.resize(st_.h_outer[st_.num_vars]);
   for (int bi = 0; bi < nblocks; ++bi) {
     const int first = fv(bi);
-    for (int c = 0; c < free_[bi]; ++c) {
-      int o = h_outer_[first + c];
-      for (int r = first + c; r < first + free_[bi]; ++r) h_inner_[o++] = r;
+    for (int c = 0; c < st_.free[bi]; ++c) {
+      int o = st_.h_outer[first + c];
+      for (int r = first + c; r < first + st_.free[bi]; ++r) st_.h_inner[o++] = r;
       for (int k = begin[bi]; k < end[bi]; ++k) {
-        for (int r = 0; r < free_[later[k]]; ++r) h_inner_[o++] = fv(later[k]) + r;
+        for (int r = 0; r < st_.free[later[k]]; ++r) st_.h_inner[o++] = fv(later[k]) + r;
       }
     }
   }
-  h_.assign(h_inner_.size(), 0.0);
-  const int* out = h_outer_.data();
+  const int* out = st_.h_outer.data();
   // Each residual's local columns (its free entries, block by block) and
   // the offsets of their pairs in H.
-  vars_.reserve(num_locals);
-  pairs_.reserve(num_pairs);
-  source_.reserve(num_locals);
-  stride_.reserve(num_locals);
+  st_.vars.reserve(num_locals);
+  st_.pairs.reserve(num_pairs);
+  st_.source.reserve(num_locals);
+  st_.stride.reserve(num_locals);
   std::vector<int> local_block, local_index, rb;
   std::vector<int> column_start, below_own;
   std::vector<int> start;  // Per pair of the residual's blocks (row block, column block): where the row block's run starts.
   for (size_t i = 0; i < p_.residuals_.size(); ++i) {
     const LeastSquaresProblem::Residual& res = p_.residuals_[i];
-    Layout& l = layout_[i];
-    l.local_offset = static_cast<int>(vars_.size());
+    Layout& l = st_.layout[i];
+    l.local_offset = static_cast<int>(st_.vars.size());
     local_block.clear();
     local_index.clear();
     rb.clear();
@@ -622,11 +570,11 @@ void OwnMinimiser::Analyse() {
       for (int e = 0; e < b.size; ++e) {
         if (!(free_mask[bi] >> e & 1u)) continue;
         if (used >> e & 1u) {
-          vars_.push_back(b.first_var + free_index);
+          st_.vars.push_back(b.first_var + free_index);
           local_block.push_back(which);
           local_index.push_back(free_index);
-          source_.push_back(base + e);
-          stride_.push_back(b.size);
+          st_.source.push_back(base + e);
+          st_.stride.push_back(b.size);
         }
         ++free_index;
       }
@@ -641,19 +589,19 @@ void OwnMinimiser::Analyse() {
         start[x * nb + y] = run[static_cast<size_t>(it - later.begin())];
       }
     }
-    l.locals = static_cast<int>(vars_.size()) - l.local_offset;
-    l.pair_offset = static_cast<int>(pairs_.size());
-    const int* v = vars_.data() + l.local_offset;
+    l.locals = static_cast<int>(st_.vars.size()) - l.local_offset;
+    l.pair_offset = static_cast<int>(st_.pairs.size());
+    const int* v = st_.vars.data() + l.local_offset;
     // Per local column: where its column of H starts, and (for rows of other
     // blocks) where those rows start in it, after its own block's.
     column_start.resize(l.locals);
     below_own.resize(l.locals);
     for (int c = 0; c < l.locals; ++c) {
       column_start[c] = out[v[c]];
-      below_own[c] = out[v[c]] + fv(rb[local_block[c]]) + free_[rb[local_block[c]]] - v[c];
+      below_own[c] = out[v[c]] + fv(rb[local_block[c]]) + st_.free[rb[local_block[c]]] - v[c];
     }
-    pairs_.resize(pairs_.size() + static_cast<size_t>(l.locals) * (l.locals + 1) / 2);
-    int* pair = pairs_.data() + l.pair_offset;
+    st_.pairs.resize(st_.pairs.size() + static_cast<size_t>(l.locals) * (l.locals + 1) / 2);
+    int* pair = st_.pairs.data() + l.pair_offset;
     for (int a = 0; a < l.locals; ++a) {
       for (int c = 0; c <= a; ++c) {
         int row = a, col = c;  // Row variable >= column variable.
@@ -664,21 +612,24 @@ void OwnMinimiser::Analyse() {
       }
     }
   }
-  jac_.assign(static_cast<size_t>(max_rows_) * max_params_, 0.0);
-  local_.assign(static_cast<size_t>(max_rows_) * max_locals_, 0.0);
-  jac1_ = jac_;
-  local1_ = local_;
   Partition();
 }
 
 void OwnMinimiser::Bind() {
   const std::vector<LeastSquaresProblem::Block>& blocks = p_.blocks_;
+  r_.assign(st_.rows, 0.0);
+  h_.assign(st_.h_inner.size() + st_.h_side.size(), 0.0);
+  gbuf_.assign(st_.num_vars + st_.g_side.size(), 0.0);
+  jac_.assign(static_cast<size_t>(st_.max_rows) * st_.max_params, 0.0);
+  local_.assign(static_cast<size_t>(st_.max_rows) * st_.max_locals, 0.0);
+  jac1_ = jac_;
+  local1_ = local_;
   xs_.clear();
   jacs_.clear();
   for (int part = 0; part < 2; ++part) {
     double* jac = part == 0 ? jac_.data() : jac1_.data();
-    for (int i : part_[part]) {
-      Layout& l = layout_[i];
+    for (int i : st_.part[part]) {
+      Layout& l = st_.layout[i];
       l.block_offset = static_cast<int>(xs_.size());
       int col = 0;
       for (int bi : p_.residuals_[i].blocks) {
@@ -689,9 +640,9 @@ void OwnMinimiser::Bind() {
       }
     }
   }
-  g_.setZero(num_vars_);
-  d2_.setZero(num_vars_);
-  diag_values_.resize(num_vars_);
+  g_.setZero(st_.num_vars);
+  d2_.setZero(st_.num_vars);
+  diag_values_.resize(st_.num_vars);
 }
 
 void OwnMinimiser::Partition() {
@@ -709,44 +660,42 @@ void OwnMinimiser::Partition() {
     std::nth_element(keys.begin(), mid, keys.end());
     split = *mid;
   }
-  part_[0].clear();
-  part_[1].clear();
-  for (size_t i = 0; i < nres; ++i) part_[key[i] < split ? 0 : 1].push_back(static_cast<int>(i));
+  st_.part[0].clear();
+  st_.part[1].clear();
+  for (size_t i = 0; i < nres; ++i) st_.part[key[i] < split ? 0 : 1].push_back(static_cast<int>(i));
   // Entries the first part adds to; the second part's adds to them go to side entries.
-  const int nh = static_cast<int>(h_.size());
-  std::vector<unsigned char> first_h(nh, 0), first_g(num_vars_, 0);
-  for (int i : part_[0]) {
-    const Layout& l = layout_[i];
-    for (int k = 0; k < l.locals * (l.locals + 1) / 2; ++k) first_h[pairs_[l.pair_offset + k]] = 1;
-    for (int c = 0; c < l.locals; ++c) first_g[vars_[l.local_offset + c]] = 1;
+  const int nh = static_cast<int>(st_.h_inner.size());
+  std::vector<unsigned char> first_h(nh, 0), first_g(st_.num_vars, 0);
+  for (int i : st_.part[0]) {
+    const Layout& l = st_.layout[i];
+    for (int k = 0; k < l.locals * (l.locals + 1) / 2; ++k) first_h[st_.pairs[l.pair_offset + k]] = 1;
+    for (int c = 0; c < l.locals; ++c) first_g[st_.vars[l.local_offset + c]] = 1;
   }
-  g_index_ = vars_;
-  std::vector<int> side_h(nh, -1), side_g(num_vars_, -1);
-  h_side_.clear();
-  g_side_.clear();
-  for (int i : part_[1]) {
-    const Layout& l = layout_[i];
+  st_.g_index = st_.vars;
+  std::vector<int> side_h(nh, -1), side_g(st_.num_vars, -1);
+  st_.h_side.clear();
+  st_.g_side.clear();
+  for (int i : st_.part[1]) {
+    const Layout& l = st_.layout[i];
     for (int k = 0; k < l.locals * (l.locals + 1) / 2; ++k) {
-      int& e = pairs_[l.pair_offset + k];
+      int& e = st_.pairs[l.pair_offset + k];
       if (!first_h[e]) continue;
       if (side_h[e] < 0) {
-        side_h[e] = nh + static_cast<int>(h_side_.size());
-        h_side_.emplace_back(e, side_h[e]);
+        side_h[e] = nh + static_cast<int>(st_.h_side.size());
+        st_.h_side.emplace_back(e, side_h[e]);
       }
       e = side_h[e];
     }
     for (int c = 0; c < l.locals; ++c) {
-      const int v = vars_[l.local_offset + c];
+      const int v = st_.vars[l.local_offset + c];
       if (!first_g[v]) continue;
       if (side_g[v] < 0) {
-        side_g[v] = num_vars_ + static_cast<int>(g_side_.size());
-        g_side_.emplace_back(v, side_g[v]);
+        side_g[v] = st_.num_vars + static_cast<int>(st_.g_side.size());
+        st_.g_side.emplace_back(v, side_g[v]);
       }
-      g_index_[l.local_offset + c] = side_g[v];
+      st_.g_index[l.local_offset + c] = side_g[v];
     }
   }
-  h_.assign(nh + h_side_.size(), 0.0);
-  gbuf_.assign(num_vars_ + g_side_.size(), 0.0);
 }
 
 OwnMinimiser::~OwnMinimiser() {
@@ -820,11 +769,11 @@ void OwnMinimiser::Work() {
 
 // y = H v from the lower triangle.
 Eigen::VectorXd OwnMinimiser::Multiply(const Eigen::VectorXd& v) const {
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(num_vars_);
-  const int* out = h_outer_.data();
-  const int* in = h_inner_.data();
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(st_.num_vars);
+  const int* out = st_.h_outer.data();
+  const int* in = st_.h_inner.data();
   const double* h = h_.data();
-  for (int c = 0; c < num_vars_; ++c) {
+  for (int c = 0; c < st_.num_vars; ++c) {
     double yc = h[out[c]] * v[c];
     const double vc = v[c];
     for (int p = out[c] + 1; p < out[c + 1]; ++p) {
@@ -837,7 +786,7 @@ Eigen::VectorXd OwnMinimiser::Multiply(const Eigen::VectorXd& v) const {
 }
 
 void OwnMinimiser::Gather(Eigen::VectorXd* x) const {
-  x->resize(num_vars_);
+  x->resize(st_.num_vars);
   for (const LeastSquaresProblem::Block& b : p_.blocks_) {
     if (b.first_var < 0) continue;
     int v = b.first_var;
@@ -905,10 +854,10 @@ double OwnMinimiser::Evaluate(bool linearise) {
   if (!part_ok_[0] || !part_ok_[1]) return std::numeric_limits<double>::infinity();
   const double cost = part_cost_[0] + part_cost_[1];
   if (linearise) {
-    for (const auto& [e, side] : h_side_) h_[e] += h_[side];
-    for (const auto& [v, side] : g_side_) gbuf_[v] += gbuf_[side];
-    for (int v = 0; v < num_vars_; ++v) g_[v] = gbuf_[v];
-    for (int v = 0; v < num_vars_; ++v) d2_[v] = std::clamp(h_[h_outer_[v]], 1e-6, 1e32);
+    for (const auto& [e, side] : st_.h_side) h_[e] += h_[side];
+    for (const auto& [v, side] : st_.g_side) gbuf_[v] += gbuf_[side];
+    for (int v = 0; v < st_.num_vars; ++v) g_[v] = gbuf_[v];
+    for (int v = 0; v < st_.num_vars; ++v) d2_[v] = std::clamp(h_[st_.h_outer[v]], 1e-6, 1e32);
   }
   return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
 }
@@ -920,9 +869,9 @@ bool OwnMinimiser::EvaluatePart(int part, bool linearise) {
   double* J = part == 0 ? local_.data() : local1_.data();
   const double* jac = part == 0 ? jac_.data() : jac1_.data();
   part_cost_[part] = 0.0;
-  for (int i : part_[part]) {
+  for (int i : st_.part[part]) {
     const LeastSquaresProblem::Residual& res = p_.residuals_[i];
-    const Layout& l = layout_[i];
+    const Layout& l = st_.layout[i];
     double* r = r_.data() + l.residual_offset;
     const bool want = linearise && l.locals > 0;
     if (!res.cost->Evaluate(xs_.data() + l.block_offset, r, want ? jacs_.data() + l.block_offset : nullptr)) {
@@ -947,8 +896,8 @@ bool OwnMinimiser::EvaluatePart(int part, bool linearise) {
     }
     // Local dense Jacobian, rows x locals, column-major.
     const int m = l.rows, n = l.locals;
-    const int* src = source_.data() + l.local_offset;
-    const int* stride = stride_.data() + l.local_offset;
+    const int* src = st_.source.data() + l.local_offset;
+    const int* stride = st_.stride.data() + l.local_offset;
     for (int c = 0; c < n; ++c) {
       const double* jc = jac + src[c];
       for (int row = 0; row < m; ++row) J[c * m + row] = jc[row * stride[c]];
@@ -968,8 +917,8 @@ bool OwnMinimiser::EvaluatePart(int part, bool linearise) {
       Jm *= scale;
       rv *= scale / (1.0 - alpha_sq * s);
     }
-    const int* vars = g_index_.data() + l.local_offset;
-    const int* pairs = pairs_.data() + l.pair_offset;
+    const int* vars = st_.g_index.data() + l.local_offset;
+    const int* pairs = st_.pairs.data() + l.pair_offset;
     switch (m) {  // The solver's residual blocks have 1, 2, 5, 6 or 10 rows.
       case 1:
         AddNormal<1>(J, r, n, vars, pairs, h, g);
@@ -999,15 +948,15 @@ bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
   Prewake();  // An evaluation follows the factorisation.
   // Damped in place; the diagonal is restored after.
   double* v = h_.data();
-  for (int c = 0; c < num_vars_; ++c) {
-    diag_values_[c] = v[h_outer_[c]];
-    v[h_outer_[c]] += mu * d2_[c];
+  for (int c = 0; c < st_.num_vars; ++c) {
+    diag_values_[c] = v[st_.h_outer[c]];
+    v[st_.h_outer[c]] += mu * d2_[c];
   }
   if (!analysed_) {
     if (analysis_ && analysis_->has_symbolic) {
-      cholesky_.Adopt(analysis_->symbolic, h_outer_.data(), h_inner_.data());
+      cholesky_.Adopt(analysis_->symbolic, st_.h_outer.data(), st_.h_inner.data());
     } else {
-      cholesky_.Analyse(num_vars_, h_outer_.data(), h_inner_.data(), part_vars_[0], part_vars_[1]);
+      cholesky_.Analyse(st_.num_vars, st_.h_outer.data(), st_.h_inner.data(), st_.part_vars[0], st_.part_vars[1]);
       if (analysis_) {
         analysis_->symbolic = cholesky_.symbolic();
         analysis_->has_symbolic = true;
@@ -1017,7 +966,7 @@ bool OwnMinimiser::SolveDamped(double mu, Eigen::VectorXd* step) {
   }
   *step = -g_;
   const bool ok = cholesky_.FactoriseAndSolve(v, step, worker_.joinable() ? &run_both_ : nullptr);
-  for (int c = 0; c < num_vars_; ++c) v[h_outer_[c]] = diag_values_[c];
+  for (int c = 0; c < st_.num_vars; ++c) v[st_.h_outer[c]] = diag_values_[c];
   return ok && step->allFinite();
 }
 
@@ -1067,7 +1016,7 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
     }
   }
   Bind();
-  if (o_.threads > 1 && !part_[1].empty()) {
+  if (o_.threads > 1 && !st_.part[1].empty()) {
     worker_ = std::thread([this] { Work(); });
     run_both_ = [this](const std::function<void()>& first, const std::function<void()>& second) {
       RunBoth(first, second);
@@ -1079,7 +1028,7 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
     sum.message = "the initial point's cost is not finite";
     return sum;
   }
-  if (num_vars_ == 0) {
+  if (st_.num_vars == 0) {
     sum.termination = Summary::Termination::kConvergence;
     sum.message = "no variables";
     return sum;

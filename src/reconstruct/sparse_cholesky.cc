@@ -15,7 +15,7 @@ constexpr long long kZeroNumerator = 1, kZeroDenominator = 5;
 }  // namespace
 
 void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner, int a, int b) {
-  n_ = n;
+  sym_.n = n;
   outer_ = outer;
   inner_ = inner;
   // Rows of the strictly lower part, row by row (A(i, k), k < i).
@@ -101,79 +101,65 @@ void SupernodalCholesky::Analyse(int n, const int* outer, const int* inner, int 
   // (relaxed amalgamation; exact structures here give runs of ~2 columns,
   // too narrow for the dense products to pay).
   auto count = [&](int j) { return col_start[j + 1] - col_start[j]; };
-  first_.clear();
-  of_column_.assign(n, 0);
+  sym_.first.clear();
+  sym_.of_column.assign(n, 0);
   long long true_entries = 0;
   for (int j = 0; j < n; ++j) {
     bool joins = false;
     if (j > 0 && parent[j - 1] == j && !(parts && (j == a || j == b))) {  // Not across a part's end.
-      const int f = first_.back(), w = j - f + 1;
+      const int f = sym_.first.back(), w = j - f + 1;
       const long long m = (j - f) + count(j);           // Rows: f .. j - 1, then column j's.
       const long long panel = m * w - static_cast<long long>(w) * (w - 1) / 2;  // Its lower trapezoid.
       const long long entries = true_entries + count(j);
       joins = w <= kMaxWidth && (panel - entries) * kZeroDenominator <= panel * kZeroNumerator;
     }
     if (!joins) {
-      first_.push_back(j);
+      sym_.first.push_back(j);
       true_entries = 0;
     }
     true_entries += count(j);
-    of_column_[j] = static_cast<int>(first_.size()) - 1;
+    sym_.of_column[j] = static_cast<int>(sym_.first.size()) - 1;
   }
-  first_.push_back(n);
+  sym_.first.push_back(n);
   const int ns = num_supernodes();
-  row_start_.assign(ns + 1, 0);
-  rows_.clear();
-  panel_start_.assign(ns + 1, 0);
+  sym_.row_start.assign(ns + 1, 0);
+  sym_.rows.clear();
+  sym_.panel_start.assign(ns + 1, 0);
   for (int s = 0; s < ns; ++s) {
-    const int f = first_[s], last = first_[s + 1] - 1;
-    for (int c = f; c < last; ++c) rows_.push_back(c);
-    rows_.insert(rows_.end(), cols.begin() + col_start[last], cols.begin() + col_start[last + 1]);
-    row_start_[s + 1] = static_cast<int>(rows_.size());
-    const long long m = row_start_[s + 1] - row_start_[s], w = last + 1 - f;
-    panel_start_[s + 1] = panel_start_[s] + m * w;
+    const int f = sym_.first[s], last = sym_.first[s + 1] - 1;
+    for (int c = f; c < last; ++c) sym_.rows.push_back(c);
+    sym_.rows.insert(sym_.rows.end(), cols.begin() + col_start[last], cols.begin() + col_start[last + 1]);
+    sym_.row_start[s + 1] = static_cast<int>(sym_.rows.size());
+    const long long m = sym_.row_start[s + 1] - sym_.row_start[s], w = last + 1 - f;
+    sym_.panel_start[s + 1] = sym_.panel_start[s] + m * w;
   }
-  part_end_[0] = parts ? of_column_[a] : 0;
-  part_end_[1] = parts ? (b < n ? of_column_[b] : ns) : 0;
-  separator_ = parts ? b : 0;
-  separator_row_.assign(ns, 0);
-  for (int s = 0; s < part_end_[1]; ++s) {
-    const int* rs = rows_.data() + row_start_[s];
-    const int m = row_start_[s + 1] - row_start_[s];
-    separator_row_[s] = static_cast<int>(std::lower_bound(rs, rs + m, separator_) - rs);
+  sym_.part_end[0] = parts ? sym_.of_column[a] : 0;
+  sym_.part_end[1] = parts ? (b < n ? sym_.of_column[b] : ns) : 0;
+  sym_.separator = parts ? b : 0;
+  sym_.separator_row.assign(ns, 0);
+  for (int s = 0; s < sym_.part_end[1]; ++s) {
+    const int* rs = sym_.rows.data() + sym_.row_start[s];
+    const int m = sym_.row_start[s + 1] - sym_.row_start[s];
+    sym_.separator_row[s] = static_cast<int>(std::lower_bound(rs, rs + m, sym_.separator) - rs);
   }
   Prepare();
 }
 
-SupernodalCholesky::Symbolic SupernodalCholesky::symbolic() const {
-  return {n_,         first_,        of_column_, row_start_, rows_, panel_start_, {part_end_[0], part_end_[1]},
-          separator_, separator_row_};
-}
-
 void SupernodalCholesky::Adopt(const Symbolic& sym, const int* outer, const int* inner) {
-  n_ = sym.n;
+  sym_ = sym;
   outer_ = outer;
   inner_ = inner;
-  first_ = sym.first;
-  of_column_ = sym.of_column;
-  row_start_ = sym.row_start;
-  rows_ = sym.rows;
-  panel_start_ = sym.panel_start;
-  part_end_[0] = sym.part_end[0];
-  part_end_[1] = sym.part_end[1];
-  separator_ = sym.separator;
-  separator_row_ = sym.separator_row;
   Prepare();
 }
 
 void SupernodalCholesky::Prepare() {
-  const int n = n_, ns = num_supernodes();
-  const size_t panel_bytes = (static_cast<size_t>(panel_start_[ns]) * sizeof(double) + 63) / 64 * 64;
+  const int n = sym_.n, ns = num_supernodes();
+  const size_t panel_bytes = (static_cast<size_t>(sym_.panel_start[ns]) * sizeof(double) + 63) / 64 * 64;
   panel_.reset(static_cast<double*>(std::aligned_alloc(64, std::max<size_t>(panel_bytes, 64))));
   for (int part = 0; part < 2; ++part) {
     relative_[part].assign(n, 0);
     head_[part].assign(ns, -1);
-    forward_separator_[part].assign(n - separator_, 0.0);
+    forward_separator_[part].assign(n - sym_.separator, 0.0);
   }
   next_.assign(ns, -1);
   cursor_.assign(ns, 0);
@@ -189,9 +175,9 @@ bool SupernodalCholesky::Factorise(const double* values, double* forward, const 
   for (int part = 0; part < 2; ++part) std::fill(head_[part].begin(), head_[part].end(), -1);
   if (has_parts()) {
     bool ok[2] = {true, true};
-    const std::function<void()> first = [&] { ok[0] = FactoriseRange(0, part_end_[0], 0, values, forward); };
+    const std::function<void()> first = [&] { ok[0] = FactoriseRange(0, sym_.part_end[0], 0, values, forward); };
     const std::function<void()> second = [&] {
-      ok[1] = FactoriseRange(part_end_[0], part_end_[1], 1, values, forward);
+      ok[1] = FactoriseRange(sym_.part_end[0], sym_.part_end[1], 1, values, forward);
     };
     if (both != nullptr) {
       (*both)(first, second);
@@ -202,11 +188,11 @@ bool SupernodalCholesky::Factorise(const double* values, double* forward, const 
     if (!ok[0] || !ok[1]) return false;
     if (forward != nullptr) {  // The parts' products for the separator's rows, the first's then the second's.
       for (int part = 0; part < 2; ++part) {
-        for (int i = separator_; i < n_; ++i) forward[i] -= forward_separator_[part][i - separator_];
+        for (int i = sym_.separator; i < sym_.n; ++i) forward[i] -= forward_separator_[part][i - sym_.separator];
       }
     }
   }
-  return FactoriseRange(part_end_[1], num_supernodes(), 2, values, forward);
+  return FactoriseRange(sym_.part_end[1], num_supernodes(), 2, values, forward);
 }
 
 bool SupernodalCholesky::FactoriseRange(int begin, int end, int part, const double* values, double* forward) {
@@ -219,10 +205,10 @@ bool SupernodalCholesky::FactoriseRange(int begin, int end, int part, const doub
     std::fill(forward_separator_[part].begin(), forward_separator_[part].end(), 0.0);
   }
   for (int s = begin; s < end; ++s) {
-    const int f = first_[s], l = first_[s + 1], w = l - f;
-    const int* rs = rows_.data() + row_start_[s];
-    const int m = row_start_[s + 1] - row_start_[s];
-    double* p = panel_.get() + panel_start_[s];
+    const int f = sym_.first[s], l = sym_.first[s + 1], w = l - f;
+    const int* rs = sym_.rows.data() + sym_.row_start[s];
+    const int m = sym_.row_start[s + 1] - sym_.row_start[s];
+    double* p = panel_.get() + sym_.panel_start[s];
     std::fill(p, p + static_cast<long long>(m) * w, 0.0);
     for (int i = 0; i < m; ++i) relative[rs[i]] = i;
     for (int c = 0; c < w; ++c) {
@@ -234,13 +220,13 @@ bool SupernodalCholesky::FactoriseRange(int begin, int end, int part, const doub
       std::vector<int>& from = head_[part == 2 ? list : own];
       for (int d = from[s]; d != -1;) {
         const int next = next_[d];
-        const int* rd = rows_.data() + row_start_[d];
-        const int md = row_start_[d + 1] - row_start_[d], wd = first_[d + 1] - first_[d];
+        const int* rd = sym_.rows.data() + sym_.row_start[d];
+        const int md = sym_.row_start[d + 1] - sym_.row_start[d], wd = sym_.first[d + 1] - sym_.first[d];
         const int first = cursor_[d];
         int last = first;
         while (last < md && rd[last] < l) ++last;
         const int below = md - first, across = last - first;
-        const Panel pd(panel_.get() + panel_start_[d], md, wd);
+        const Panel pd(panel_.get() + sym_.panel_start[d], md, wd);
         update.resize(static_cast<size_t>(below) * across);
         Panel u(update.data(), below, across);
         u.noalias() = pd.block(first, 0, below, wd) * pd.block(first, 0, across, wd).transpose();
@@ -251,7 +237,7 @@ bool SupernodalCholesky::FactoriseRange(int begin, int end, int part, const doub
         }
         cursor_[d] = last;
         if (last < md) {
-          const int t = of_column_[rd[last]];
+          const int t = sym_.of_column[rd[last]];
           next_[d] = head[t];
           head[t] = d;
         }
@@ -265,7 +251,7 @@ bool SupernodalCholesky::FactoriseRange(int begin, int end, int part, const doub
     if (m > w) {
       ps.topRows(w).triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(ps.bottomRows(m - w));
       cursor_[s] = w;
-      const int t = of_column_[rs[w]];
+      const int t = sym_.of_column[rs[w]];
       next_[s] = head[t];
       head[t] = s;
     }
@@ -289,11 +275,11 @@ AlignedVector& SolveScratch(int size) {
 void SupernodalCholesky::Forward(int s, double* b, double* separator) const {
   // The panel's triangle, then its rows below by one dense product,
   // scattered (rows from `split` on are the separator's).
-  const int f = first_[s], w = first_[s + 1] - f;
-  const int* rs = rows_.data() + row_start_[s];
-  const int m = row_start_[s + 1] - row_start_[s];
-  const int split = separator != nullptr ? std::max(separator_row_[s], w) : m;
-  const Eigen::Map<const Eigen::MatrixXd> panel(panel_.get() + panel_start_[s], m, w);
+  const int f = sym_.first[s], w = sym_.first[s + 1] - f;
+  const int* rs = sym_.rows.data() + sym_.row_start[s];
+  const int m = sym_.row_start[s + 1] - sym_.row_start[s];
+  const int split = separator != nullptr ? std::max(sym_.separator_row[s], w) : m;
+  const Eigen::Map<const Eigen::MatrixXd> panel(panel_.get() + sym_.panel_start[s], m, w);
   Eigen::Map<Eigen::VectorXd> top(b + f, w);
   panel.topRows(w).triangularView<Eigen::Lower>().solveInPlace(top);
   if (m == w) return;
@@ -301,30 +287,30 @@ void SupernodalCholesky::Forward(int s, double* b, double* separator) const {
   Eigen::Map<Eigen::VectorXd> below(scratch.data(), m - w);
   below.noalias() = panel.bottomRows(m - w) * top;
   for (int i = w; i < split; ++i) b[rs[i]] -= below[i - w];
-  for (int i = split; i < m; ++i) separator[rs[i] - separator_] += below[i - w];
+  for (int i = split; i < m; ++i) separator[rs[i] - sym_.separator] += below[i - w];
 }
 
 void SupernodalCholesky::ForwardAll(double* b) const {
   std::vector<double> separator[2];
   for (int part = 0; part < 2 && has_parts(); ++part) {
-    separator[part].assign(n_ - separator_, 0.0);
-    for (int s = part == 0 ? 0 : part_end_[0]; s < part_end_[part]; ++s) Forward(s, b, separator[part].data());
+    separator[part].assign(sym_.n - sym_.separator, 0.0);
+    for (int s = part == 0 ? 0 : sym_.part_end[0]; s < sym_.part_end[part]; ++s) Forward(s, b, separator[part].data());
   }
   for (int part = 0; part < 2 && has_parts(); ++part) {
-    for (int i = separator_; i < n_; ++i) b[i] -= separator[part][i - separator_];
+    for (int i = sym_.separator; i < sym_.n; ++i) b[i] -= separator[part][i - sym_.separator];
   }
-  for (int s = part_end_[1]; s < num_supernodes(); ++s) Forward(s, b, nullptr);
+  for (int s = sym_.part_end[1]; s < num_supernodes(); ++s) Forward(s, b, nullptr);
 }
 
 void SupernodalCholesky::BackwardAll(double* b, const RunBoth* both) const {
-  for (int s = num_supernodes() - 1; s >= part_end_[1]; --s) Backward(s, b);
+  for (int s = num_supernodes() - 1; s >= sym_.part_end[1]; --s) Backward(s, b);
   if (!has_parts()) return;
   // Each part reads the separator's entries and writes its own.
   const std::function<void()> first = [&] {
-    for (int s = part_end_[0] - 1; s >= 0; --s) Backward(s, b);
+    for (int s = sym_.part_end[0] - 1; s >= 0; --s) Backward(s, b);
   };
   const std::function<void()> second = [&] {
-    for (int s = part_end_[1] - 1; s >= part_end_[0]; --s) Backward(s, b);
+    for (int s = sym_.part_end[1] - 1; s >= sym_.part_end[0]; --s) Backward(s, b);
   };
   if (both != nullptr) {
     (*both)(first, second);
@@ -337,10 +323,10 @@ void SupernodalCholesky::BackwardAll(double* b, const RunBoth* both) const {
 void SupernodalCholesky::Backward(int s, double* b) const {
   // The rows below gathered and taken off by one dense product, then the
   // panel's triangle.
-  const int f = first_[s], w = first_[s + 1] - f;
-  const int* rs = rows_.data() + row_start_[s];
-  const int m = row_start_[s + 1] - row_start_[s];
-  const Eigen::Map<const Eigen::MatrixXd> panel(panel_.get() + panel_start_[s], m, w);
+  const int f = sym_.first[s], w = sym_.first[s + 1] - f;
+  const int* rs = sym_.rows.data() + sym_.row_start[s];
+  const int m = sym_.row_start[s + 1] - sym_.row_start[s];
+  const Eigen::Map<const Eigen::MatrixXd> panel(panel_.get() + sym_.panel_start[s], m, w);
   Eigen::Map<Eigen::VectorXd> top(b + f, w);
   if (m > w) {
     auto& scratch = SolveScratch(m - w);

@@ -55,19 +55,27 @@ class SupernodalCholesky {
   // for the problems it sees again, least_squares.cc).
   struct Symbolic {
     int n = 0;
-    std::vector<int> first, of_column, row_start, rows;
-    std::vector<long long> panel_start;
+    std::vector<int> first;              // Supernode s: columns [first[s], first[s + 1]).
+    std::vector<int> of_column;          // The supernode of each column.
+    std::vector<int> row_start;          // Rows of supernode s: rows[row_start[s] .. row_start[s + 1]).
+    std::vector<int> rows;               // Its own columns first, then the rows below, increasing.
+    std::vector<long long> panel_start;  // Its dense panel (rows x columns, column-major) in panel_.
+    // The parts: supernodes [0, part_end[0]), [part_end[0], part_end[1]),
+    // then the separator's, whose columns start at separator (all 0: one
+    // part, the separator's).
     int part_end[2] = {0, 0};
     int separator = 0;
-    std::vector<int> separator_row;
+    std::vector<int> separator_row;  // Per supernode: its first row in the separator (a part's, else 0).
   };
-  Symbolic symbolic() const;
+  const Symbolic& symbolic() const { return sym_; }
   // As Analyse of the pattern `sym` was found for (outer, inner: that pattern, kept by the caller).
   void Adopt(const Symbolic& sym, const int* outer, const int* inner);
 
-  int num_supernodes() const { return static_cast<int>(first_.size()) - 1; }
-  long long nonzeros() const { return panel_start_.empty() ? 0 : panel_start_.back(); }  // Stored entries of L (panels).
-  bool has_parts() const { return part_end_[0] > 0; }
+  int num_supernodes() const { return static_cast<int>(sym_.first.size()) - 1; }
+  long long nonzeros() const {
+    return sym_.panel_start.empty() ? 0 : sym_.panel_start.back();
+  }  // Stored entries of L (panels).
+  bool has_parts() const { return sym_.part_end[0] > 0; }
 
  private:
   bool Factorise(const double* values, double* forward, const RunBoth* both);
@@ -83,14 +91,9 @@ class SupernodalCholesky {
   void ForwardAll(double* b) const;
   void BackwardAll(double* b, const RunBoth* both) const;
 
-  int n_ = 0;
   const int* outer_ = nullptr;  // A's pattern (the caller keeps it).
   const int* inner_ = nullptr;
-  std::vector<int> first_;      // Supernode s: columns [first_[s], first_[s + 1]).
-  std::vector<int> of_column_;  // The supernode of each column.
-  std::vector<int> row_start_;  // Rows of supernode s: rows_[row_start_[s] .. row_start_[s + 1]).
-  std::vector<int> rows_;       // Its own columns first, then the rows below, increasing.
-  std::vector<long long> panel_start_;  // Its dense panel (rows x columns, column-major) in panel_.
+  Symbolic sym_;
   // Not initialised: Factorise fills each panel before use. Aligned to 64
   // bytes like every buffer Eigen works on here: Eigen's vector kernels
   // start with scalars up to the first aligned element, so the rounding
@@ -99,12 +102,6 @@ class SupernodalCholesky {
     void operator()(double* p) const { std::free(p); }
   };
   std::unique_ptr<double[], Free> panel_;
-  // The parts: supernodes [0, part_end_[0]), [part_end_[0], part_end_[1]),
-  // then the separator's, whose columns start at separator_ (all 0: one
-  // part, the separator's).
-  int part_end_[2] = {0, 0};
-  int separator_ = 0;
-  std::vector<int> separator_row_;  // Per supernode: its first row in the separator (a part's, else 0).
   // Scratch for Factorise, per part (the separator's is part 0's); head_
   // lists the supernodes with updates due for each, one list per part.
   std::vector<int> relative_[2], head_[2], next_, cursor_;
