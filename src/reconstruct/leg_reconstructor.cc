@@ -192,24 +192,35 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   report->frames = report->input_frames = tracks.num_frames();
   // Frames before the subject is first seen or after it is last seen cannot
   // be recovered (only extrapolated): they are left out, and not solved for.
-  size_t first = in.pixels.size(), last = 0;
-  for (size_t f = 0; f < in.pixels.size(); ++f) {
-    for (const Eigen::Vector2d& p : in.pixels[f]) {
-      if (!std::isnan(p.x())) {
-        first = std::min(first, f);
-        last = std::max(last, f);
-      }
-    }
-  }
+  // Nor can a second or more out of view (walked out of the image and back):
+  // the longest stretch in view is solved, the others left out.
+  constexpr double kOutOfViewGapS = 1.0;
+  const std::vector<Stretch> in_view = SeenStretches(in.pixels, in.tracks->times_s, kOutOfViewGapS);
   Tracks2d seen_tracks;
-  if (first <= last && (first > 0 || last + 1 < in.pixels.size())) {
-    report->warnings.push_back("frames " + std::to_string(tracks.frames.front()) + ".." +
-                               std::to_string(tracks.frames.back()) + ": the subject is seen only in frames " +
-                               std::to_string(tracks.frames[first]) + ".." + std::to_string(tracks.frames[last]) +
-                               "; the frames outside are left out");
-    seen_tracks = SliceTracks(tracks, first, last + 1);
-    in.pixels = std::vector(in.pixels.begin() + static_cast<long>(first), in.pixels.begin() + static_cast<long>(last) + 1);
-    in.tracks = &seen_tracks;
+  if (!in_view.empty()) {
+    const Stretch kept = *std::max_element(in_view.begin(), in_view.end(), [](const Stretch& a, const Stretch& b) {
+      return a.end - a.begin < b.end - b.begin;
+    });
+    const auto frame = [&](size_t f) { return std::to_string(tracks.frames[f]); };
+    if (in_view.size() > 1) {
+      std::string gaps;
+      for (size_t k = 1; k < in_view.size(); ++k) {
+        gaps += (k > 1 ? ", " : "") + frame(in_view[k - 1].end) + ".." + frame(in_view[k].begin - 1);
+      }
+      report->warnings.push_back("the subject is out of view (no joint seen for " + FormatFixed(kOutOfViewGapS, 0) +
+                                 " s or more) in frames " + gaps + ": solving frames " + frame(kept.begin) + ".." +
+                                 frame(kept.end - 1) + ", the longest stretch in view; the other frames are left out");
+    } else if (kept.begin > 0 || kept.end < in.pixels.size()) {
+      report->warnings.push_back("frames " + frame(0) + ".." + frame(in.pixels.size() - 1) +
+                                 ": the subject is seen only in frames " + frame(kept.begin) + ".." +
+                                 frame(kept.end - 1) + "; the frames outside are left out");
+    }
+    if (kept.begin > 0 || kept.end < in.pixels.size()) {
+      seen_tracks = SliceTracks(tracks, kept.begin, kept.end);
+      in.pixels = std::vector(in.pixels.begin() + static_cast<long>(kept.begin),
+                              in.pixels.begin() + static_cast<long>(kept.end));
+      in.tracks = &seen_tracks;
+    }
   }
   // An identity switch (a single-person tracker jumping to someone else):
   // the longest stretch of one person is solved, the others left out.

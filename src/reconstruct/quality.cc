@@ -186,4 +186,29 @@ std::vector<Stretch> SubjectStretches(const std::vector<std::array<Eigen::Vector
   return out;
 }
 
+std::vector<Stretch> SeenStretches(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
+                                   const std::vector<double>& times_s, double min_gap_s) {
+  auto time = [&](size_t f) {
+    return f < times_s.size() && std::isfinite(times_s[f]) ? times_s[f] : static_cast<double>(f) / 30.0;
+  };
+  std::vector<Stretch> out;
+  bool open = false;
+  size_t begin = 0, last_seen = 0;
+  for (size_t f = 0; f < pixels.size(); ++f) {
+    if (std::all_of(pixels[f].begin(), pixels[f].end(), [](const Eigen::Vector2d& p) { return std::isnan(p.x()); })) {
+      continue;
+    }
+    // From the last sighting to this one the subject was out of view.
+    if (open && time(f) - time(last_seen) >= min_gap_s) {
+      out.push_back({begin, last_seen + 1});
+      open = false;
+    }
+    if (!open) begin = f;
+    open = true;
+    last_seen = f;
+  }
+  if (open) out.push_back({begin, last_seen + 1});
+  return out;
+}
+
 }  // namespace gaitlift::reconstruct

@@ -159,7 +159,8 @@ class SharedLengths(CliTestCase):
     def test_segments_of_a_long_walk_share_one_set_of_limb_lengths(self):
         # 24 s at 60 fps, solved in 8 s segments with the lengths free (scale from the floor).
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--noise-px", "1",
-                         "--repeat-to", "1440", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
+                         "--repeat-to", "1440", "--path", "circle", "--radius", "4", "--distance", "9", "--keep-offscreen",
+                         "-q")
         self.assertEqual(rc, 0, err)
         rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
                            self.dir / "j.csv", "--segment", "8")
@@ -170,7 +171,8 @@ class SharedLengths(CliTestCase):
     def test_a_long_walk_takes_its_lengths_from_eight_segments_spread_over_it(self):
         # 33 s in 2.5 s segments (with their overlaps about 20 of them); the first pass solves 8, spread from the first to the last.
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "t.csv", "--noise-px", "1",
-                         "--repeat-to", "2000", "--path", "circle", "--radius", "4", "--distance", "9", "-q")
+                         "--repeat-to", "2000", "--path", "circle", "--radius", "4", "--distance", "9", "--keep-offscreen",
+                         "-q")
         self.assertEqual(rc, 0, err)
         rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
                            self.dir / "j.csv", "--segment", "2.5")

@@ -70,4 +70,11 @@ struct Stretch {
 std::vector<Stretch> SubjectStretches(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
                                       const std::vector<double>& times_s);
 
+// Stretches of frames [begin, end) in which the subject is in view: a gap of
+// at least min_gap_s in which no joint is seen (the walker out of the image)
+// ends one. Each stretch begins and ends on a frame with a joint seen; a
+// sequence with none seen has none.
+std::vector<Stretch> SeenStretches(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
+                                   const std::vector<double>& times_s, double min_gap_s);
+
 }  // namespace gaitlift::reconstruct

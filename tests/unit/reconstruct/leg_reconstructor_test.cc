@@ -163,6 +163,48 @@ TEST(RobustSolver, SubjectWalkingThroughTheImage) {
   EXPECT_LT(e->overall.mpjpe_mm, 22.0);
 }
 
+// The walker out of the image for a while (walked out and back): a gap of a
+// second or more with nothing seen ends a stretch; the longest stretch in view
+// is solved and the rest left out, where bridging the gap from the priors
+// guessed a second of walking and bent the frames either side of it. A
+// shorter gap (a detector missing the person) is bridged.
+TEST(RobustSolver, AWalkerOutOfViewForASecondIsSolvedInTheLongestStretchInView) {
+  Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0);
+  const size_t n = s.tracks.num_frames();
+  const double fps = (n - 1) / (s.tracks.times_s.back() - s.tracks.times_s.front());
+  auto blank = [&](Tracks2d* t, size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) t->points[f].fill(Observation2d());
+  };
+  {
+    // Out of view for 1.2 s after the first fifth: the part after is longer.
+    const size_t begin = n / 5, end = begin + static_cast<size_t>(1.2 * fps);
+    ASSERT_GT(n - end, begin + 10);
+    Scene gap = s;
+    blank(&gap.tracks, begin, end);
+    ReconstructionReport report;
+    auto est = SolveKnown(gap, &report);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    EXPECT_EQ(est->frames.front(), gap.tracks.frames[end]);
+    EXPECT_EQ(est->frames.back(), gap.tracks.frames.back());
+    bool said = false;
+    for (const std::string& w : report.warnings) said |= w.find("out of view") != std::string::npos;
+    EXPECT_TRUE(said);
+    auto e = Evaluate(s.truth, *est);
+    ASSERT_TRUE(e.ok());
+    EXPECT_LT(e->overall.mpjpe_mm, 30.0);
+  }
+  {
+    // A 0.4 s gap: every frame solved, the gap's filled.
+    const size_t begin = n / 3, end = begin + static_cast<size_t>(0.4 * fps);
+    Scene gap = s;
+    blank(&gap.tracks, begin, end);
+    ReconstructionReport report;
+    auto est = SolveKnown(gap, &report);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    EXPECT_EQ(est->num_frames(), n);
+  }
+}
+
 // The pelvis's left, horizontal unit vector.
 Eigen::Vector3d PelvisLeft(const JointTrajectories3d& t, size_t f) {
   Eigen::Vector3d left = t.at(f, Joint::kLHip) - t.at(f, Joint::kRHip);
