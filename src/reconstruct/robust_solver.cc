@@ -462,7 +462,7 @@ void RobustSolver::InitialiseFacing(State* s) {
     if (m > 0 && std::abs(along / m) > hip_px && sep / m > hip_px) hip_flip[k] = along < 0;
     differ = differ || hip_flip[k] != knee_flip[k];
   }
-  auto face = [&](State* t, const std::vector<unsigned char>& flip) {
+  auto face = [&](State* t, const std::vector<unsigned char>& flip, bool knees_decide) {
     for (int k = 0; k < win_.count; ++k) {
       if (flip[k]) t->win[k][model::kHeading] += M_PI;
     }
@@ -471,7 +471,7 @@ void RobustSolver::InitialiseFacing(State* s) {
       h += 2 * M_PI * std::round((t->win[k - 1][model::kHeading] - h) / (2 * M_PI));
     }
     InitialiseAngles(t);
-    if (MeanKneeFlexion(*t) < 0) {
+    if (knees_decide && MeanKneeFlexion(*t) < 0) {
       State flipped = *t;
       for (auto& w : flipped.win) w[model::kHeading] += M_PI;
       InitialiseAngles(&flipped);
@@ -481,9 +481,13 @@ void RobustSolver::InitialiseFacing(State* s) {
   alt_.reset();
   if (differ) {
     alt_ = *s;
-    face(&*alt_, hip_flip);
+    // The hips' facing is the alternative: the knees' test of it would
+    // turn it back to theirs wherever its knees bend forwards (seen from the
+    // front, where the hips tell and the knees do not), and both solves
+    // would start alike (a walk towards the camera: 280 -> 116 mm).
+    face(&*alt_, hip_flip, false);
   }
-  face(s, knee_flip);
+  face(s, knee_flip, true);
 }
 
 void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
@@ -1101,6 +1105,17 @@ void RobustSolver::AddPelvisPriors(const Build& b) const {
   // toes' turn").
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::ToeOutPrior, 2, kG>(
                                new model::ToeOutPrior{DegToRad(7.0), OnceWeight() / DegToRad(5.0)}),
+                           nullptr, glob);
+  // The foot's points' distances from the ankle: skeletons and trackers put
+  // the toe 0.12-0.24 of the leg from the ankle (a joint at the ball of the
+  // foot, a toe tip) and the heel 0.05-0.10. Held loosely there: seen, the
+  // feet decide; a toe seen in a few frames with the ankle out of view left
+  // the length free, and it grew to 14 m.
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::LengthPerLegPrior, 1, kG>(
+                               new model::LengthPerLegPrior{model::kToeLength, kToePerLeg, OnceWeight() / 0.05}),
+                           nullptr, glob);
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::LengthPerLegPrior, 1, kG>(
+                               new model::LengthPerLegPrior{model::kHeelLength, kHeelPerLeg, OnceWeight() / 0.03}),
                            nullptr, glob);
   // The pelvis width is barely observed (side on, the hips overlap): held to
   // its start value within 0.005 of the leg (docs/benchmarks.md, "Solver

@@ -192,6 +192,24 @@ class SharedLengths(CliTestCase):
             self.assertLess(max(values) - min(values), 1e-5, (a, b))  # One length over every segment and seam.
 
 
+class FeetOutOfTheFit(CliTestCase):
+    def test_a_toe_the_fit_rejects_keeps_a_foot_length(self):
+        # A camera 3 m from the walk, 1.8 m high: the legs leave the image and the fit goes wrong; the toe points
+        # it then rejects as outliers left the toe's length free, and it came out 14.6 m long.
+        rc, _, err = run("synth", MOCAP / "bandai_2_walk-turn-left_elderly_001.bvh", "-o", self.dir / "t.csv",
+                         "--noise-px", "1", "--seed", "30", "--yaw", "120", "--cam-height", "1.8", "--pitch", "10",
+                         "--distance", "3", "-q")
+        self.assertEqual(rc, 0, err)
+        rc, _, err = run("reconstruct", self.dir / "t.csv", "--camera", self.dir / "t.camera.yaml", "-o",
+                         self.dir / "j.csv", "--thigh", "0.39", "--shank", "0.41", "--force", "-q")
+        self.assertIn(rc, (0, 4), err)
+        with open(self.dir / "j.csv") as f:
+            rows = list(csv.DictReader(f))
+        toe = max(sum((float(r[f"{s}Ankle_{c}"]) - float(r[f"{s}Toe_{c}"])) ** 2 for c in "xyz") ** 0.5
+                  for r in rows for s in "LR")
+        self.assertLess(toe, 0.4)  # 0.12-0.24 of a 0.8 m leg, and a margin.
+
+
 class GivenLengthsAndADetector(CliTestCase):
     """--thigh/--shank from a tape measure, tracks from a detector whose joint centres lie elsewhere (synth's
     --detector-bias): held exactly, a bone that looks shorter can only turn out of the image plane."""

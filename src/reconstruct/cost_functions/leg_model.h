@@ -417,6 +417,18 @@ struct PelvisPrior {
   }
 };
 
+// Prior on a global length (a foot's toe or heel distance from the ankle)
+// relative to the leg length.
+struct LengthPerLegPrior {
+  int index;
+  double ratio, inv_sigma_ratio;
+  template <typename T>
+  bool operator()(const T* glob, T* r) const {
+    r[0] = (glob[index] / glob[kScale] - ratio) * inv_sigma_ratio;
+    return true;
+  }
+};
+
 // A stance ankle stays where it is: its horizontal displacement from a
 // frame to a later one, both between the windows a and b (at weights w0 and
 // w1 <= 1).
