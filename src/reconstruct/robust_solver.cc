@@ -462,7 +462,7 @@ void RobustSolver::InitialiseFacing(State* s) {
     if (m > 0 && std::abs(along / m) > hip_px && sep / m > hip_px) hip_flip[k] = along < 0;
     differ = differ || hip_flip[k] != knee_flip[k];
   }
-  auto face = [&](State* t, const std::vector<unsigned char>& flip, bool knees_decide) {
+  auto face = [&](State* t, const std::vector<unsigned char>& flip) {
     for (int k = 0; k < win_.count; ++k) {
       if (flip[k]) t->win[k][model::kHeading] += M_PI;
     }
@@ -471,7 +471,7 @@ void RobustSolver::InitialiseFacing(State* s) {
       h += 2 * M_PI * std::round((t->win[k - 1][model::kHeading] - h) / (2 * M_PI));
     }
     InitialiseAngles(t);
-    if (knees_decide && MeanKneeFlexion(*t) < 0) {
+    if (MeanKneeFlexion(*t) < 0) {
       State flipped = *t;
       for (auto& w : flipped.win) w[model::kHeading] += M_PI;
       InitialiseAngles(&flipped);
@@ -481,13 +481,9 @@ void RobustSolver::InitialiseFacing(State* s) {
   alt_.reset();
   if (differ) {
     alt_ = *s;
-    // The hips' facing is the alternative: the knees' test of it would
-    // turn it back to theirs wherever its knees bend forwards (seen from the
-    // front, where the hips tell and the knees do not), and both solves
-    // would start alike (a walk towards the camera: 280 -> 116 mm).
-    face(&*alt_, hip_flip, false);
+    face(&*alt_, hip_flip);
   }
-  face(s, knee_flip, true);
+  face(s, knee_flip);
 }
 
 void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
