@@ -190,6 +190,7 @@ py::dict ReportDict(const reconstruct::ReconstructionReport& r, const cli::Solve
   q["passed"] = r.quality.passed();
   q["points"] = r.quality.points;
   q["outliers"] = r.quality.outliers;
+  q["expected"] = r.quality.expected;
   q["outlier_px"] = r.quality.outlier_px;
   q["rms_all_px"] = r.quality.rms_all_px;
   q["thigh_ratio"] = r.quality.thigh_ratio;

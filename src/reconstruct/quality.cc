@@ -48,6 +48,8 @@ Status QualityOptions::Validate() const {
   if (!(max_outlier_fraction > 0 && max_outlier_fraction <= 1)) return InvalidArgument("quality: outlier fraction must be in (0, 1]");
   if (!(max_rms_px > 0) || !std::isfinite(max_rms_px)) return InvalidArgument("quality: RMS threshold must be > 0");
   if (!(max_leg_ratio > 1) || !std::isfinite(max_leg_ratio)) return InvalidArgument("quality: leg ratio threshold must be > 1");
+  if (!(min_seen_fraction >= 0 && min_seen_fraction <= 1))
+    return InvalidArgument("quality: seen fraction must be in [0, 1]");
   return Status::Ok();
 }
 
@@ -55,6 +57,7 @@ std::string QualityReport::Summary() const {
   std::string s = "quality: " + std::to_string(outliers) + " of " + std::to_string(points) + " points further than " +
                   FormatFixed(outlier_px, 1) + " px from the fit, RMS over all " + FormatFixed(rms_all_px, 2) +
                   " px, left/right legs " + FormatFixed(std::max(thigh_ratio, shank_ratio), 2) + "x" +
+                  (expected ? ", " + FormatFixed(100.0 * points / expected, 0) + " % of the leg points seen" : "") +
                   (iteration_limit ? ", a solve stopped at its iteration limit" : "");
   s += passed() ? "; a walking person" : "; NOT a walking person";
   return s;
@@ -83,7 +86,9 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
   const size_t n = std::min(joints.num_frames(), pixels.size());
   for (size_t f = 0; f < n; ++f) {
     for (int j = 0; j < kNumJoints; ++j) {
-      if (!joints.has_joint[j] || j == JointIndex(Joint::kMidHip) || !Seen(pixels[f][j])) continue;
+      if (!joints.has_joint[j] || j == JointIndex(Joint::kMidHip)) continue;
+      ++q.expected;
+      if (!Seen(pixels[f][j])) continue;
       const Eigen::Vector3d& p = joints.positions[f][j];
       Eigen::Vector2d px;
       double depth = 0;
@@ -131,6 +136,14 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
   if (q.points == 0) {
     q.failures.push_back("no observed point falls in the frames solved");
     return q;
+  }
+  const double seen = static_cast<double>(q.points) / static_cast<double>(std::max<size_t>(1, q.expected));
+  if (seen < o.min_seen_fraction) {
+    q.failures.push_back(
+        "only " + FormatFixed(100.0 * seen, 0) + " % of the leg points are seen in the frames solved (" +
+        std::to_string(q.points) + " of " + std::to_string(q.expected) + "; at least " +
+        FormatFixed(100.0 * o.min_seen_fraction, 0) +
+        " % needed): the legs are mostly out of the image or untracked, and the rest would be guessed");
   }
   const double fraction = static_cast<double>(q.outliers) / static_cast<double>(q.points);
   if (fraction > o.max_outlier_fraction) {

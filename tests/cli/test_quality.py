@@ -95,6 +95,25 @@ class QualityGate(CliTestCase):
         line = self.assertRefused(self.tracks("bigleg.csv", rows))
         self.assertIn("length ratio", line)
 
+    def test_legs_mostly_out_of_the_image_are_refused(self):
+        # Only the hips after the first fifth (the legs below the image's edge): 36 % of the leg and foot points seen.
+        rows = []
+        for k, r in enumerate(self.rows):
+            r = list(r)
+            if k >= len(self.rows) // 5:
+                for c, i in self.col.items():
+                    if c[:-2] in ("LKnee", "LAnkle", "LToe", "LHeel", "RKnee", "RAnkle", "RToe", "RHeel") or \
+                            c[:-5] in ("LKnee", "LAnkle", "LToe", "LHeel", "RKnee", "RAnkle", "RToe", "RHeel"):
+                        r[i] = ""
+            rows.append(r)
+        self.assertRefused(self.tracks("hips.csv", rows), must_contain=["of the leg points are seen"])
+        # Legs seen in the first half (59 %): passes.
+        half = [list(r) if k < len(self.rows) // 2 else rows[k] for k, r in enumerate(self.rows)]
+        rc, out, err = run("reconstruct", self.tracks("half.csv", half), "--camera", self.camera, "-o",
+                           self.dir / "j.csv", "--thigh", "0.45", "--shank", "0.45")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("% of the leg points seen; a walking person", out)
+
     def test_an_impossible_frame_rate_is_refused(self):
         rows = [[r[0], ""] + r[2:] for r in self.rows]
         self.assertRefused(self.tracks("notime.csv", rows), "--fps", "100000", must_contain=["RMS reprojection"])

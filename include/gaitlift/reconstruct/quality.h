@@ -10,6 +10,8 @@
 // - the left and right legs' apparent lengths (each limb's long end over
 //   the sequence, in metres at the subject's depth): a person's legs agree,
 //   to within perspective and the pelvis's width;
+// - the share of the legs' points seen in the frames solved: where most are
+//   out of the image (or not tracked) the fit is mostly the priors' guess;
 // - whether the minimiser stopped at its iteration limit (reported);
 // - frames where the tracked person changes (an identity switch: the legs
 //   jump further than they can move), found before the solve.
@@ -36,6 +38,11 @@ struct QualityOptions {
   // The longer leg's apparent length over the shorter's, each limb (a person
   // balancing on one leg with the other raised reaches 1.41).
   double max_leg_ratio = 1.6;
+  // The share of the tracked leg points (each frame solved, each joint the
+  // output has) that is observed. Below a half, on 400 walks placed at
+  // random (scripts/bench --sweep), every fit was more than 100 mm off
+  // (median 260 mm); from 0.8 up the median was 32-42 mm.
+  double min_seen_fraction = 0.5;
   Status Validate() const;
 };
 
@@ -46,6 +53,7 @@ struct QualityReport {
   double rms_all_px = 0.0;     // Over all of them.
   double thigh_ratio = 1.0;    // Longer / shorter apparent thigh (1 when a leg is missing).
   double shank_ratio = 1.0;
+  size_t expected = 0;                // Leg points the frames solved could show (frames x joints output).
   bool iteration_limit = false;       // A solve stopped at its iteration limit.
   std::vector<std::string> failures;  // One line per measure past its threshold.
   bool passed() const { return failures.empty(); }
