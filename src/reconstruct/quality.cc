@@ -1,5 +1,6 @@
 #include "gaitlift/reconstruct/quality.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
@@ -42,6 +43,33 @@ bool LegBox(const std::array<Eigen::Vector2d, kNumJoints>& row, Eigen::Vector2d*
   return *size > 0;
 }
 
+// The share of frames in which a knee bends forwards by more than 15
+// degrees: thigh and shank angles from the vertical in the plane the hips
+// face (forward = the hips' left x up).
+double KneeForwardFraction(const JointTrajectories3d& joints) {
+  const double limit = -15.0 * M_PI / 180.0;
+  size_t frames = 0, forward = 0;
+  for (size_t f = 0; f < joints.num_frames(); ++f) {
+    Eigen::Vector3d left = joints.at(f, Joint::kLHip) - joints.at(f, Joint::kRHip);
+    left.y() = 0;
+    if (!left.allFinite() || left.norm() < 1e-9) continue;
+    const Eigen::Vector3d fwd = left.normalized().cross(Eigen::Vector3d::UnitY());
+    auto angle = [&](const Eigen::Vector3d& v) { return std::atan2(v.dot(fwd), -v.y()); };
+    bool counted = false, bent = false;
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const LegJoints lj = LegOf(side);
+      const Eigen::Vector3d thigh = joints.at(f, lj.knee) - joints.at(f, lj.hip);
+      const Eigen::Vector3d shank = joints.at(f, lj.ankle) - joints.at(f, lj.knee);
+      if (!thigh.allFinite() || !shank.allFinite()) continue;
+      counted = true;
+      bent = bent || std::remainder(angle(thigh) - angle(shank), 2 * M_PI) < limit;
+    }
+    frames += counted;
+    forward += bent;
+  }
+  return frames ? static_cast<double>(forward) / static_cast<double>(frames) : 0.0;
+}
+
 }  // namespace
 
 Status QualityOptions::Validate() const {
@@ -58,6 +86,9 @@ std::string QualityReport::Summary() const {
                   FormatFixed(outlier_px, 1) + " px from the fit, RMS over all " + FormatFixed(rms_all_px, 2) +
                   " px, left/right legs " + FormatFixed(std::max(thigh_ratio, shank_ratio), 2) + "x" +
                   (expected ? ", " + FormatFixed(100.0 * points / expected, 0) + " % of the leg points seen" : "") +
+                  (knee_forward_fraction > 0 ? ", knees bent forwards in " +
+                                                   FormatFixed(100.0 * knee_forward_fraction, 0) + " % of the frames"
+                                             : "") +
                   (iteration_limit ? ", a solve stopped at its iteration limit" : "");
   s += passed() ? "; a walking person" : "; NOT a walking person";
   return s;
@@ -131,6 +162,7 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
   }
   q.thigh_ratio = ratio[0];
   q.shank_ratio = ratio[1];
+  q.knee_forward_fraction = KneeForwardFraction(joints);
   const double unit = std::max(1.0, noise_px) *
                       std::max(1.0, std::hypot(camera.image_width_px, camera.image_height_px) / kReferenceDiagonalPx);
   if (q.points == 0) {
@@ -144,6 +176,13 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
         std::to_string(q.points) + " of " + std::to_string(q.expected) + "; at least " +
         FormatFixed(100.0 * o.min_seen_fraction, 0) +
         " % needed): the legs are mostly out of the image or untracked, and the rest would be guessed");
+  }
+  if (q.knee_forward_fraction > o.max_knee_forward_fraction) {
+    q.failures.push_back("knees bent forwards (more than 15 degrees) in " +
+                         FormatFixed(100.0 * q.knee_forward_fraction, 0) + " % of the frames (at most " +
+                         FormatFixed(100.0 * o.max_knee_forward_fraction, 0) +
+                         " %): no walker's knee bends so; the fit took a leg's swing in depth the wrong way (seen from "
+                         "the front or the back), or the tracks label the legs' knees and ankles crosswise");
   }
   const double fraction = static_cast<double>(q.outliers) / static_cast<double>(q.points);
   if (fraction > o.max_outlier_fraction) {

@@ -224,6 +224,8 @@ class RobustSolver {
   void AddGaitCycle(const Build& b) const;
   // the thighs' angles summing to their median where seen edge-on,
   void AddThighSum(const Build& b) const;
+  // Each knee's flexion within its range (KneeRange).
+  void AddKneeRange(const Build& b) const;
   // each window's leg planes (tilt, yaw, lean into a turn) and heading and floor changes,
   void AddLegPlanePriors(const Build& b) const;
   // the treadmill belt's velocity, when walking in place (returns whether added),
@@ -960,6 +962,26 @@ void RobustSolver::AddGaitCycle(const Build& b) const {
   }
 }
 
+void RobustSolver::AddKneeRange(const Build& b) const {
+  LeastSquaresProblem& problem = *b.problem;
+  State* s = b.s;
+  // A knee straightens to about 5 degrees past straight at most and folds to
+  // about 160 (a deep squat): outside, a hinge of 2 degrees. Unseen legs and
+  // legs seen edge-on otherwise folded forwards (-177 degrees where only the
+  // hips were seen); random placements (scripts/bench --sweep): tune draw
+  // 46.3 -> 44.6 mm mean, report draw 55.3 both, medians 0.6 mm lower.
+  // After stage 0: there it decided the facings worse (loops 2-4 mm).
+  const double lo = DegToRad(-5.0), hi = DegToRad(160.0), inv = 1.0 / DegToRad(2.0);
+  for (int side = 0; side < 2; ++side) {
+    if (!in_.legs[side]) continue;
+    for (int f = 0; f < n_; ++f) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<model::KneeRange, 1, 2>(new model::KneeRange{lo, hi, inv}), nullptr,
+          s->leg[side][f].data());
+    }
+  }
+}
+
 void RobustSolver::AddThighSum(const Build& b) const {
   LeastSquaresProblem& problem = *b.problem;
   State* s = b.s;
@@ -1234,6 +1256,7 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   AddStanceSlip(b);
   AddGaitCycle(b);
   AddThighSum(b);
+  if (stage > 0) AddKneeRange(b);
   AddLegPlanePriors(b);
   const bool belt = AddBeltPrior(b);
   AddSplayPrior(b);

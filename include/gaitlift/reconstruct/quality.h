@@ -12,6 +12,9 @@
 //   to within perspective and the pelvis's width;
 // - the share of the legs' points seen in the frames solved: where most are
 //   out of the image (or not tracked) the fit is mostly the priors' guess;
+// - the share of frames in which a fitted knee bends forwards (more than
+//   15 degrees, in the plane the hips face): no walker's does; a fit does
+//   where it mistook a leg's swing in depth, seen from the front or back;
 // - whether the minimiser stopped at its iteration limit (reported);
 // - frames where the tracked person changes (an identity switch: the legs
 //   jump further than they can move), found before the solve.
@@ -43,6 +46,11 @@ struct QualityOptions {
   // random (scripts/bench --sweep), every fit was more than 100 mm off
   // (median 260 mm); from 0.8 up the median was 32-42 mm.
   double min_seen_fraction = 0.5;
+  // Frames with a knee bent forwards by more than 15 degrees. On those 400
+  // walks no fit within 50 mm had more than 5 % (the bench's turns and
+  // loops at most 3 %); 7 of the 17 over 100 mm that passed otherwise had
+  // more than 10 %.
+  double max_knee_forward_fraction = 0.10;
   Status Validate() const;
 };
 
@@ -54,6 +62,7 @@ struct QualityReport {
   double thigh_ratio = 1.0;    // Longer / shorter apparent thigh (1 when a leg is missing).
   double shank_ratio = 1.0;
   size_t expected = 0;                // Leg points the frames solved could show (frames x joints output).
+  double knee_forward_fraction = 0.0;  // Frames with a knee bent forwards by more than 15 degrees.
   bool iteration_limit = false;       // A solve stopped at its iteration limit.
   std::vector<std::string> failures;  // One line per measure past its threshold.
   bool passed() const { return failures.empty(); }

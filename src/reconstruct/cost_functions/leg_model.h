@@ -256,6 +256,19 @@ struct Toward {
   }
 };
 
+// A knee bends one way, and not past the thigh: its flexion held within
+// [lo_rad, hi_rad] by a hinge (zero inside, linear outside, at inv_sigma).
+struct KneeRange {
+  double lo_rad, hi_rad, inv_sigma;
+  template <typename T>
+  bool operator()(const T* leg, T* r) const {
+    r[0] = leg[1] < T(lo_rad)   ? (leg[1] - lo_rad) * inv_sigma
+           : leg[1] > T(hi_rad) ? (leg[1] - hi_rad) * inv_sigma
+                                : T(0);
+    return true;
+  }
+};
+
 // The two thighs swing in antiphase about the pelvis's posture: their angles
 // sum to about mean_rad. One thigh mirrored forwards/backwards breaks this.
 struct ThighSum {
