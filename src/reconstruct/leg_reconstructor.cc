@@ -119,14 +119,24 @@ StatusOr<SolverInput> PrepareInput(const Tracks2d& tracks, const camera::CameraM
   if (options.solver == SolverKind::kRobust) {
     // The default solver fits a walker: one leg alone leaves its scale and
     // heading free (it converged on millimetre-long thighs), so say so here.
-    std::string missing;
+    std::string missing, empty;
     for (Joint j : {Joint::kLHip, Joint::kLKnee, Joint::kLAnkle, Joint::kRHip, Joint::kRKnee, Joint::kRAnkle}) {
-      if (!observed(j)) missing += std::string(missing.empty() ? "" : " ") + std::string(JointName(j));
+      if (observed(j)) continue;
+      std::string& list = tracks.has_joint[JointIndex(j)] ? empty : missing;
+      list += std::string(list.empty() ? "" : " ") + std::string(JointName(j));
     }
     if (!missing.empty()) {
       return InvalidArgument("tracks: no " + missing +
                              " points; the robust solver needs the hip, knee and ankle of both legs (track both legs "
                              "or map them with --joint-map)");
+    }
+    if (!empty.empty()) {
+      // The columns are there: a camera that never sees those joints (the
+      // legs below the frame's edge), or a tracker that never found them.
+      return InvalidArgument("tracks: " + empty +
+                             ": no point in any frame (the joints out of the image throughout, or never found by the "
+                             "tracker); the robust solver needs the hip, knee and ankle of both legs seen at least "
+                             "once (frame the whole legs, or move the camera back)");
     }
   }
   auto both = [&](Joint l, Joint r) { return (!in.legs[0] || observed(l)) && (!in.legs[1] || observed(r)); };

@@ -198,6 +198,11 @@ class TracksInput(CliTestCase):
         one_leg = "frame,time,LHip_x,LHip_y,LKnee_x,LKnee_y,LAnkle_x,LAnkle_y\n" + "".join(
             f"{f},{f / 30},{300 + f},200,{305 + f},260,{302 + f},320\n" for f in range(8))
         self.case(one_leg, ["no RHip RKnee RAnkle points", "both legs"])
+        # Both legs' columns, the ankles never in view (below the frame's edge): said so, not "track both legs".
+        no_ankles = "frame,time,LHip_x,LHip_y,LKnee_x,LKnee_y,LAnkle_x,LAnkle_y,RHip_x,RHip_y,RKnee_x,RKnee_y," \
+                    "RAnkle_x,RAnkle_y\n" + "".join(f"{f},{f / 30},{300 + f},200,{305 + f},260,,,{300 + f},204,"
+                                                     f"{298 + f},262,,\n" for f in range(8))
+        self.case(no_ankles, ["LAnkle RAnkle: no point in any frame", "out of the image"])
         self.case("", ["empty"])
 
     def test_missing_points_are_not_errors_and_bom_crlf_are_accepted(self):
