@@ -971,10 +971,14 @@ void RobustSolver::AddKneeRange(const Build& b) const {
   // hips were seen); random placements (scripts/bench --sweep): tune draw
   // 46.3 -> 44.6 mm mean, report draw 55.3 both, medians 0.6 mm lower.
   // After stage 0: there it decided the facings worse (loops 2-4 mm).
+  // Only where the leg is not well seen or is seen nearly edge-on: seen
+  // broadside the image holds the knee's bend (and a block per leg and frame
+  // cost 1-4 % on 100k-frame treadmill walks).
   const double lo = DegToRad(-5.0), hi = DegToRad(160.0), inv = 1.0 / DegToRad(2.0);
   for (int side = 0; side < 2; ++side) {
     if (!in_.legs[side]) continue;
     for (int f = 0; f < n_; ++f) {
+      if (well_seen_[side][f] && !(EdgeOnAt(*s, f, side) > 0)) continue;
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<model::KneeRange, 1, 2>(new model::KneeRange{lo, hi, inv}), nullptr,
           s->leg[side][f].data());
