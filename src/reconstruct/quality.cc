@@ -206,32 +206,44 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
 
 std::vector<Stretch> SubjectStretches(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
                                       const std::vector<double>& times_s) {
+  using Row = std::array<Eigen::Vector2d, kNumJoints>;
   std::vector<Stretch> out;
   const size_t n = pixels.size();
   if (n == 0) return out;
   size_t begin = 0;
-  bool have_last = false;
-  Eigen::Vector2d last_centre(0, 0);
-  double last_size = 0, last_time = 0;
+  const Row* last = nullptr;
+  double last_time = 0;
   for (size_t f = 0; f < n; ++f) {
     Eigen::Vector2d centre;
     double size = 0;
     if (!LegBox(pixels[f], &centre, &size)) continue;
     const double time = f < times_s.size() && std::isfinite(times_s[f]) ? times_s[f] : static_cast<double>(f) / 30.0;
-    if (have_last) {
-      const double scale = std::max(size, last_size);
-      const double dt = std::max(0.0, time - last_time);
-      const double allowed = 0.5 * scale + 3.0 * scale * dt;
-      const bool jumped = (centre - last_centre).norm() > allowed;
-      const bool resized = dt < 0.5 && std::max(size, last_size) > 2.5 * std::min(size, last_size);
-      if (jumped || resized) {
-        out.push_back({begin, f});
-        begin = f;
+    if (last != nullptr) {
+      // The two frames' boxes over the points seen in both: legs leaving the
+      // image change which points are seen, and the box of the rest moved
+      // by a leg's length (a walk passing the frame's lower edge taken for
+      // another person).
+      Row a, b;
+      for (int j = 0; j < kNumJoints; ++j) {
+        const bool both = Seen(pixels[f][j]) && Seen((*last)[j]);
+        a[j] = both ? pixels[f][j] : Eigen::Vector2d(kNaN, kNaN);
+        b[j] = both ? (*last)[j] : Eigen::Vector2d(kNaN, kNaN);
+      }
+      Eigen::Vector2d ca, cb;
+      double sa = 0, sb = 0;
+      if (LegBox(a, &ca, &sa) && LegBox(b, &cb, &sb)) {
+        const double scale = std::max(sa, sb);
+        const double dt = std::max(0.0, time - last_time);
+        const double allowed = 0.5 * scale + 3.0 * scale * dt;
+        const bool jumped = (ca - cb).norm() > allowed;
+        const bool resized = dt < 0.5 && std::max(sa, sb) > 2.5 * std::min(sa, sb);
+        if (jumped || resized) {
+          out.push_back({begin, f});
+          begin = f;
+        }
       }
     }
-    have_last = true;
-    last_centre = centre;
-    last_size = size;
+    last = &pixels[f];
     last_time = time;
   }
   out.push_back({begin, n});

@@ -79,8 +79,10 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
 // Stretches of frames [begin, end) in which one person is followed: a new
 // stretch starts where the legs' centre in the image jumps further than a
 // person moves (half the legs' apparent size, plus three leg lengths a
-// second for the time since the last frame seen). Frames with too little
-// seen (fewer than three leg points) join the stretch they fall in.
+// second for the time since the last frame seen), both measured over the
+// leg points seen in both frames (legs leaving the image change which are
+// seen). Frames with too little seen (fewer than three leg points, or in
+// common with the last) join the stretch they fall in.
 struct Stretch {
   size_t begin = 0, end = 0;
 };

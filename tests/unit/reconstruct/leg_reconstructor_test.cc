@@ -11,6 +11,7 @@
 
 #include "gaitlift/core/units.h"
 #include "gaitlift/reconstruct/metrics.h"
+#include "gaitlift/reconstruct/quality.h"
 #include "gaitlift/reconstruct/reference_minimiser.h"
 #include "gaitlift/synth/mocap_joints.h"
 #include "gaitlift/synth/synth.h"
@@ -203,6 +204,34 @@ TEST(RobustSolver, AWalkerOutOfViewForASecondIsSolvedInTheLongestStretchInView) 
     ASSERT_TRUE(est.ok()) << est.status().message();
     EXPECT_EQ(est->num_frames(), n);
   }
+}
+
+// Legs leaving the image change which points are seen, and the box of the
+// points left moves by a leg's length: not another person. A jump of every
+// point is.
+TEST(SubjectStretches, LegsPassingTheImagesEdgeAreOnePersonAndAJumpIsAnother) {
+  const size_t n = 60;
+  std::vector<std::array<Eigen::Vector2d, kNumJoints>> pixels(n);
+  std::vector<double> times(n);
+  auto place = [&](size_t f, double x, bool hips, bool ankles) {
+    pixels[f].fill(Eigen::Vector2d(kNaN, kNaN));
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const LegJoints lj = LegOf(side);
+      const double dx = side == Side::kLeft ? 0.0 : 8.0;
+      if (hips) pixels[f][JointIndex(lj.hip)] = Eigen::Vector2d(x + dx, 200);
+      pixels[f][JointIndex(lj.knee)] = Eigen::Vector2d(x + dx + 5, 260);
+      if (ankles) pixels[f][JointIndex(lj.ankle)] = Eigen::Vector2d(x + dx, 320);
+    }
+  };
+  for (size_t f = 0; f < n; ++f) {
+    times[f] = static_cast<double>(f) / 30.0;
+    place(f, 100 + 3.0 * f, /*hips=*/f < 30, /*ankles=*/f >= 30);  // 90 px/s, the hips then the ankles out of view.
+  }
+  EXPECT_EQ(SubjectStretches(pixels, times).size(), 1u);
+  for (size_t f = 30; f < n; ++f) place(f, 400 + 3.0 * f, true, true);  // Someone else, 300 px on.
+  const auto two = SubjectStretches(pixels, times);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[1].begin, 30u);
 }
 
 // The pelvis's left, horizontal unit vector.
