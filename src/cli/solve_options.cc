@@ -302,9 +302,11 @@ StatusOr<JointTrajectories3d> SolveTracks(Tracks2d tracks, const camera::CameraM
     for (size_t k = 1; k < q.failures.size(); ++k) more += (k > 1 ? "; " : "") + q.failures[k];
     if (!more.empty()) more += ")";
     if (!a.force) {
-      return QualityGateFailed(name + ": quality gate: " + q.failures[0] + more +
-                               "; the tracks do not fit one walking person seen by this camera (check the camera file, "
-                               "--fps and that one person is tracked), or --force to write anyway");
+      const std::string hint = q.tracks_misfit ? "; the tracks do not fit one walking person seen by this camera "
+                                                 "(check the camera file, --fps and that one person is tracked)"
+                                               : "";
+      return QualityGateFailed(name + ": quality gate: " + q.failures[0] + more + hint +
+                               ", or --force to write anyway");
     }
     outcome->forced = name + ": quality gate failed, written anyway (--force): " + q.failures[0] + more;
   }

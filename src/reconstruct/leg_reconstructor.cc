@@ -275,6 +275,7 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
                                    options.quality);
   if (stretches.size() - 1 > kMaxSwitches) {
     report->subject_changes = stretches.size() - 1;
+    report->quality.tracks_misfit = true;
     report->quality.failures.push_back("the legs jump further than a person moves " + std::to_string(stretches.size() - 1) +
                                        " times in " + std::to_string(in.pixels.size()) +
                                        " frames: the tracks do not follow one person");

@@ -186,16 +186,19 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
   }
   const double fraction = static_cast<double>(q.outliers) / static_cast<double>(q.points);
   if (fraction > o.max_outlier_fraction) {
+    q.tracks_misfit = true;
     q.failures.push_back("outlier fraction " + FormatFixed(fraction, 3) + " (" + std::to_string(q.outliers) + " of " +
                          std::to_string(q.points) + " points further than " + FormatFixed(q.outlier_px, 1) +
                          " px from the fit) is above " + FormatFixed(o.max_outlier_fraction, 2));
   }
   if (q.rms_all_px > o.max_rms_px * unit) {
+    q.tracks_misfit = true;
     q.failures.push_back("RMS reprojection over all points " + FormatFixed(q.rms_all_px, 1) + " px is above " +
                          FormatFixed(o.max_rms_px * unit, 1) + " px");
   }
   for (int k = 0; k < 2; ++k) {
     if (ratio[k] > o.max_leg_ratio) {
+      q.tracks_misfit = true;
       q.failures.push_back(std::string("left/right ") + (k == 0 ? "thigh" : "shank") + " length ratio " +
                            FormatFixed(ratio[k], 2) + " (apparent lengths in the image) is above " +
                            FormatFixed(o.max_leg_ratio, 2) + ": one person's legs are alike");

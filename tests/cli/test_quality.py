@@ -66,7 +66,7 @@ class QualityGate(CliTestCase):
         rows = [[r[0], r[1]] + [f"{rng.uniform(0, 640):.3f}" if self.header[i].endswith("_x") else
                                 f"{rng.uniform(0, 480):.3f}" if self.header[i].endswith("_y") else r[i]
                                 for i in range(2, len(r))] for r in self.rows]
-        self.assertRefused(self.tracks("random.csv", rows), must_contain=["RMS reprojection"])
+        self.assertRefused(self.tracks("random.csv", rows), must_contain=["RMS reprojection", "check the camera file"])
 
     def test_shuffled_frames_are_refused(self):
         points = [r[2:] for r in self.rows]
@@ -106,7 +106,8 @@ class QualityGate(CliTestCase):
                             c[:-5] in ("LKnee", "LAnkle", "LToe", "LHeel", "RKnee", "RAnkle", "RToe", "RHeel"):
                         r[i] = ""
             rows.append(r)
-        self.assertRefused(self.tracks("hips.csv", rows), must_contain=["of the leg points are seen"])
+        line = self.assertRefused(self.tracks("hips.csv", rows), must_contain=["of the leg points are seen"])
+        self.assertNotIn("check the camera file", line)  # The tracks fit; too little of the legs is seen.
         # Legs seen in the first half (59 %): passes.
         half = [list(r) if k < len(self.rows) // 2 else rows[k] for k, r in enumerate(self.rows)]
         rc, out, err = run("reconstruct", self.tracks("half.csv", half), "--camera", self.camera, "-o",

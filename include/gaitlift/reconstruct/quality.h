@@ -65,6 +65,10 @@ struct QualityReport {
   double knee_forward_fraction = 0.0;  // Frames with a knee bent forwards by more than 15 degrees.
   bool iteration_limit = false;       // A solve stopped at its iteration limit.
   std::vector<std::string> failures;  // One line per measure past its threshold.
+  // A failure says the tracks do not fit one person seen by this camera
+  // (outliers, RMS, unequal legs, jumps), as against too little of the legs
+  // seen or a fit no walker could be.
+  bool tracks_misfit = false;
   bool passed() const { return failures.empty(); }
   std::string Summary() const;  // One line: the measures and the verdict.
 };
