@@ -43,6 +43,11 @@ bool LegBox(const std::array<Eigen::Vector2d, kNumJoints>& row, Eigen::Vector2d*
   return *size > 0;
 }
 
+// Frame f's time in seconds; 30 fps where the input had none.
+double TimeAt(const std::vector<double>& times_s, size_t f) {
+  return f < times_s.size() && std::isfinite(times_s[f]) ? times_s[f] : static_cast<double>(f) / 30.0;
+}
+
 // The share of frames in which a knee bends forwards by more than 15
 // degrees: thigh and shank angles from the vertical in the plane the hips
 // face (forward = the hips' left x up).
@@ -76,8 +81,12 @@ Status QualityOptions::Validate() const {
   if (!(max_outlier_fraction > 0 && max_outlier_fraction <= 1)) return InvalidArgument("quality: outlier fraction must be in (0, 1]");
   if (!(max_rms_px > 0) || !std::isfinite(max_rms_px)) return InvalidArgument("quality: RMS threshold must be > 0");
   if (!(max_leg_ratio > 1) || !std::isfinite(max_leg_ratio)) return InvalidArgument("quality: leg ratio threshold must be > 1");
-  if (!(min_seen_fraction >= 0 && min_seen_fraction <= 1))
+  if (!(min_seen_fraction >= 0 && min_seen_fraction <= 1)) {
     return InvalidArgument("quality: seen fraction must be in [0, 1]");
+  }
+  if (!(max_knee_forward_fraction >= 0 && max_knee_forward_fraction <= 1)) {
+    return InvalidArgument("quality: knee-forward fraction must be in [0, 1]");
+  }
   return Status::Ok();
 }
 
@@ -219,8 +228,8 @@ std::vector<Stretch> SubjectStretches(const std::vector<std::array<Eigen::Vector
   for (size_t f = 0; f < n; ++f) {
     Eigen::Vector2d centre;
     double size = 0;
-    if (!LegBox(pixels[f], &centre, &size)) continue;
-    const double time = f < times_s.size() && std::isfinite(times_s[f]) ? times_s[f] : static_cast<double>(f) / 30.0;
+    if (!LegBox(pixels[f], &centre, &size)) continue;  // Too little of the legs seen: joins the stretch it is in.
+    const double time = TimeAt(times_s, f);
     if (last != nullptr) {
       // The two frames' boxes over the points seen in both: legs leaving the
       // image change which points are seen, and the box of the rest moved
@@ -255,9 +264,6 @@ std::vector<Stretch> SubjectStretches(const std::vector<std::array<Eigen::Vector
 
 std::vector<Stretch> SeenStretches(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
                                    const std::vector<double>& times_s, double min_gap_s) {
-  auto time = [&](size_t f) {
-    return f < times_s.size() && std::isfinite(times_s[f]) ? times_s[f] : static_cast<double>(f) / 30.0;
-  };
   std::vector<Stretch> out;
   bool open = false;
   size_t begin = 0, last_seen = 0;
@@ -266,7 +272,7 @@ std::vector<Stretch> SeenStretches(const std::vector<std::array<Eigen::Vector2d,
       continue;
     }
     // From the last sighting to this one the subject was out of view.
-    if (open && time(f) - time(last_seen) >= min_gap_s) {
+    if (open && TimeAt(times_s, f) - TimeAt(times_s, last_seen) >= min_gap_s) {
       out.push_back({begin, last_seen + 1});
       open = false;
     }

@@ -970,10 +970,11 @@ void RobustSolver::AddKneeRange(const Build& b) const {
   // legs seen edge-on otherwise folded forwards (-177 degrees where only the
   // hips were seen); random placements (scripts/bench --sweep): tune draw
   // 46.3 -> 44.6 mm mean, report draw 55.3 both, medians 0.6 mm lower.
-  // After stage 0: there it decided the facings worse (loops 2-4 mm).
   // Only where the leg is not well seen or is seen nearly edge-on: seen
   // broadside the image holds the knee's bend (and a block per leg and frame
-  // cost 1-4 % on 100k-frame treadmill walks).
+  // cost 1-4 % on 100k-frame treadmill walks). Called after stage 0 only: in
+  // stage 0 it straightened knees the mirror repair (UnbendKnees, CycleKnees)
+  // would have flipped, and the loops came out 2-4 mm worse.
   const double lo = DegToRad(-5.0), hi = DegToRad(160.0), inv = 1.0 / DegToRad(2.0);
   for (int side = 0; side < 2; ++side) {
     if (!in_.legs[side]) continue;
@@ -1131,8 +1132,8 @@ void RobustSolver::AddPelvisPriors(const Build& b) const {
   // The foot's points' distances from the ankle: skeletons and trackers put
   // the toe 0.12-0.24 of the leg from the ankle (a joint at the ball of the
   // foot, a toe tip) and the heel 0.05-0.10. Held loosely there: seen, the
-  // feet decide; a toe seen in a few frames with the ankle out of view left
-  // the length free, and it grew to 14 m.
+  // feet decide; toe points a failing fit set aside as outliers left the
+  // length free, and it grew to 14.6 m.
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::LengthPerLegPrior, 1, kG>(
                                new model::LengthPerLegPrior{model::kToeLength, kToePerLeg, OnceWeight() / 0.05}),
                            nullptr, glob);
@@ -1142,9 +1143,10 @@ void RobustSolver::AddPelvisPriors(const Build& b) const {
   // The pelvis width is barely observed (side on, the hips overlap): held to
   // its start value within 0.005 of the leg (docs/benchmarks.md, "Solver
   // decisions": pelvis width).
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::PelvisPrior, 1, kG>(
-                               new model::PelvisPrior{kHalfPelvisPerLeg, OnceWeight() / 0.005}),
-                           nullptr, glob);
+  problem.AddResidualBlock(
+      new ceres::AutoDiffCostFunction<model::LengthPerLegPrior, 1, kG>(
+          new model::LengthPerLegPrior{model::kHalfWidth, kHalfPelvisPerLeg, OnceWeight() / 0.005}),
+      nullptr, glob);
 }
 
 bool RobustSolver::AddFloor(const Build& b) const {

@@ -420,18 +420,8 @@ struct FootToShank {
   }
 };
 
-// Prior on the pelvis half width relative to the leg length.
-struct PelvisPrior {
-  double ratio, inv_sigma_ratio;
-  template <typename T>
-  bool operator()(const T* glob, T* r) const {
-    r[0] = (glob[kHalfWidth] / glob[kScale] - ratio) * inv_sigma_ratio;
-    return true;
-  }
-};
-
-// Prior on a global length (a foot's toe or heel distance from the ankle)
-// relative to the leg length.
+// Prior on a global length (the pelvis half width, a foot's toe or heel
+// distance from the ankle) relative to the leg length.
 struct LengthPerLegPrior {
   int index;
   double ratio, inv_sigma_ratio;
