@@ -208,10 +208,20 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   const std::vector<Stretch> in_view = SeenStretches(in.pixels, in.tracks->times_s, kOutOfViewGapS);
   Tracks2d seen_tracks;
   if (!in_view.empty()) {
-    const Stretch kept = *std::max_element(in_view.begin(), in_view.end(), [](const Stretch& a, const Stretch& b) {
+    const Stretch longest = *std::max_element(in_view.begin(), in_view.end(), [](const Stretch& a, const Stretch& b) {
       return a.end - a.begin < b.end - b.begin;
     });
+    // Its first and last frames with less than two thirds of the legs in the
+    // image (walking into or out of it) are left out too: what is outside
+    // can only be extrapolated, and came out 0.2-0.9 m wrong
+    // (docs/benchmarks.md, "Legs half out of the image at the ends").
+    const Stretch kept = MostlySeenPart(in.pixels, longest, in.legs);
     const auto frame = [&](size_t f) { return std::to_string(tracks.frames[f]); };
+    std::string partly;
+    if (kept.begin > longest.begin) partly = frame(longest.begin) + ".." + frame(kept.begin - 1);
+    if (kept.end < longest.end)
+      partly += (partly.empty() ? "" : " and ") + frame(kept.end) + ".." + frame(longest.end - 1);
+    if (!partly.empty()) partly = " (in frames " + partly + " less than two thirds of the legs' points are in view)";
     if (in_view.size() > 1) {
       std::string gaps;
       for (size_t k = 1; k < in_view.size(); ++k) {
@@ -219,11 +229,14 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
       }
       report->warnings.push_back("the subject is out of view (no joint seen for " + FormatFixed(kOutOfViewGapS, 0) +
                                  " s or more) in frames " + gaps + ": solving frames " + frame(kept.begin) + ".." +
-                                 frame(kept.end - 1) + ", the longest stretch in view; the other frames are left out");
+                                 frame(kept.end - 1) + ", the longest stretch in view" + partly +
+                                 "; the other frames are left out");
     } else if (kept.begin > 0 || kept.end < in.pixels.size()) {
-      report->warnings.push_back("frames " + frame(0) + ".." + frame(in.pixels.size() - 1) +
-                                 ": the subject is seen only in frames " + frame(kept.begin) + ".." +
-                                 frame(kept.end - 1) + "; the frames outside are left out");
+      report->warnings.push_back(
+          "frames " + frame(0) + ".." + frame(in.pixels.size() - 1) + ": the subject is seen only in frames " +
+          frame(longest.begin) + ".." + frame(longest.end - 1) +
+          (partly.empty() ? "" : partly + ": solving frames " + frame(kept.begin) + ".." + frame(kept.end - 1)) +
+          "; the frames outside are left out");
     }
     if (kept.begin > 0 || kept.end < in.pixels.size()) {
       seen_tracks = SliceTracks(tracks, kept.begin, kept.end);

@@ -284,4 +284,23 @@ std::vector<Stretch> SeenStretches(const std::vector<std::array<Eigen::Vector2d,
   return out;
 }
 
+Stretch MostlySeenPart(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels, Stretch stretch,
+                       const std::array<bool, 2>& legs) {
+  int tracked = 0;
+  for (bool leg : legs) tracked += leg ? 3 : 0;
+  const auto mostly_seen = [&](size_t f) {
+    int seen = 0;
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      if (!legs[static_cast<int>(side)]) continue;
+      const LegJoints lj = LegOf(side);
+      for (Joint j : {lj.hip, lj.knee, lj.ankle}) seen += Seen(pixels[f][JointIndex(j)]) ? 1 : 0;
+    }
+    return 3 * seen >= 2 * tracked;
+  };
+  Stretch part = stretch;
+  while (part.begin < part.end && !mostly_seen(part.begin)) ++part.begin;
+  while (part.end > part.begin && !mostly_seen(part.end - 1)) --part.end;
+  return part.begin < part.end && tracked > 0 ? part : stretch;
+}
+
 }  // namespace gaitlift::reconstruct

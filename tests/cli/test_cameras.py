@@ -164,11 +164,17 @@ class NoCalibration(CliTestCase):
 
 
 class HeightWithExtrinsics(CliTestCase):
-    def lowest(self, path, joint):
-        """The 5th-percentile height of a joint over the walk (its floor contacts, without the odd outlier)."""
+    def lowest(self, path, joint, frames=None):
+        """The 5th-percentile height of a joint over the walk (its floor contacts, without the odd outlier), over
+        the given frames only when some are given (the solved ones: the walker's ends out of the image are not)."""
         with open(path) as f:
-            ys = sorted(float(r[f"{joint}_y"]) for r in csv.DictReader(f) if r[f"{joint}_y"] not in ("", "nan"))
+            ys = sorted(float(r[f"{joint}_y"]) for r in csv.DictReader(f)
+                        if r[f"{joint}_y"] not in ("", "nan") and (frames is None or r["frame"] in frames))
         return ys[len(ys) // 20]
+
+    def frames(self, path):
+        with open(path) as f:
+            return {r["frame"] for r in csv.DictReader(f)}
 
     def test_a_wrong_height_does_not_sink_the_feet_below_a_known_floor(self):
         # The camera has extrinsics (synth places it): the floor is known. A height 12 % too tall used to fix the
@@ -187,7 +193,8 @@ class HeightWithExtrinsics(CliTestCase):
         self.assertIn("the scale weighs the height against the floor", err)
         self.assertIn("scale from the floor", out)
         for joint in ("LAnkle", "RAnkle", "LToe", "RToe"):
-            truth, est = self.lowest(self.dir / "truth.csv", joint), self.lowest(self.dir / "j.csv", joint)
+            solved = self.frames(self.dir / "j.csv")
+            truth, est = self.lowest(self.dir / "truth.csv", joint, solved), self.lowest(self.dir / "j.csv", joint)
             # The floor's scale is good to ~3 % here (the ankle's height is anthropometry's, not this rig's).
             self.assertLess(abs(est - truth), 0.05, f"{joint}: lowest {est:.3f} m, truth {truth:.3f} m")
             self.assertGreater(est, truth - 0.02, f"{joint}: lowest {est:.3f} m, below the truth's {truth:.3f} m")
@@ -215,5 +222,6 @@ class HeightWithExtrinsics(CliTestCase):
         for joint in ("LToe", "RToe"):
             self.assertGreater(self.lowest(self.dir / "j.csv", joint), -0.01, f"{joint} sinks through the floor")
         for joint in ("LAnkle", "RAnkle"):
-            truth, est = self.lowest(self.dir / "truth.csv", joint), self.lowest(self.dir / "j.csv", joint)
+            solved = self.frames(self.dir / "j.csv")
+            truth, est = self.lowest(self.dir / "truth.csv", joint, solved), self.lowest(self.dir / "j.csv", joint)
             self.assertLess(abs(est - truth), 0.05, f"{joint}: lowest {est:.3f} m, truth {truth:.3f} m")

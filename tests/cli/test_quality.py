@@ -95,25 +95,50 @@ class QualityGate(CliTestCase):
         line = self.assertRefused(self.tracks("bigleg.csv", rows))
         self.assertIn("length ratio", line)
 
-    def test_legs_mostly_out_of_the_image_are_refused(self):
-        # Only the hips after the first fifth (the legs below the image's edge): 36 % of the leg and foot points seen.
+    def hips_only(self, hidden):
+        """The rows with only the hips seen in the frames `hidden` (the legs below the image's edge)."""
         rows = []
         for k, r in enumerate(self.rows):
             r = list(r)
-            if k >= len(self.rows) // 5:
+            if hidden(k):
                 for c, i in self.col.items():
                     if c[:-2] in ("LKnee", "LAnkle", "LToe", "LHeel", "RKnee", "RAnkle", "RToe", "RHeel") or \
                             c[:-5] in ("LKnee", "LAnkle", "LToe", "LHeel", "RKnee", "RAnkle", "RToe", "RHeel"):
                         r[i] = ""
             rows.append(r)
+        return rows
+
+    def test_legs_mostly_out_of_the_image_are_refused(self):
+        # Only the hips from the first tenth to the last (the legs below the image's edge): 35 % of the leg and foot
+        # points seen.
+        n = len(self.rows)
+        rows = self.hips_only(lambda k: n // 10 <= k < n - n // 10)
         line = self.assertRefused(self.tracks("hips.csv", rows), must_contain=["of the leg points are seen"])
         self.assertNotIn("check the camera file", line)  # The tracks fit; too little of the legs is seen.
         # Legs seen in the first half (59 %): passes.
-        half = [list(r) if k < len(self.rows) // 2 else rows[k] for k, r in enumerate(self.rows)]
+        half = [list(r) if k < n // 2 else rows[k] for k, r in enumerate(self.rows)]
         rc, out, err = run("reconstruct", self.tracks("half.csv", half), "--camera", self.camera, "-o",
                            self.dir / "j.csv", "--thigh", "0.45", "--shank", "0.45")
         self.assertEqual(rc, 0, err)
         self.assertIn("% of the leg points seen; a walking person", out)
+
+    def test_the_frames_at_the_ends_with_the_legs_out_of_the_image_are_left_out(self):
+        # Only the hips after the first fifth: those frames are not solved (what is out of the image can only be
+        # extrapolated), the first fifth is, and the warning names the frames.
+        n = len(self.rows)
+        rows = self.hips_only(lambda k: k >= n // 5)
+        rc, out, err = run("reconstruct", self.tracks("hips.csv", rows), "--camera", self.camera, "-o",
+                           self.dir / "j.csv", "--thigh", "0.45", "--shank", "0.45")
+        self.assertEqual(rc, 0, err)
+        legs = [self.col[j + "_x"] for j in ("LHip", "LKnee", "LAnkle", "RHip", "RKnee", "RAnkle")]
+        mostly = [k for k, r in enumerate(rows) if sum(1 for i in legs if r[i]) >= 4]
+        self.assertLess(mostly[-1], n // 5)
+        first, end = rows[mostly[0]][0], rows[mostly[-1]][0]
+        self.assertIn(f" {rows[mostly[-1] + 1][0]}..", err)
+        self.assertIn(f"less than two thirds of the legs' points are in view): solving frames {first}..{end}", err)
+        with open(self.dir / "j.csv") as f:
+            frames = [r["frame"] for r in csv.DictReader(f)]
+        self.assertEqual((frames[0], frames[-1], len(frames)), (first, end, mostly[-1] - mostly[0] + 1))
 
     def test_an_impossible_frame_rate_is_refused(self):
         rows = [[r[0], ""] + r[2:] for r in self.rows]

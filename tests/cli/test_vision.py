@@ -83,8 +83,14 @@ class Vision(CliTestCase):
         rc, out, err = run("convert", d / "tracked.csv", "--camera", d / "t.camera.yaml", "-o", d / "walk.bvh",
                            "--joints-out", d / "est.csv", "--thigh", "0.477", "--shank", "0.498", "-q")
         self.assertEqual(rc, 0, err)
+        # The walker enters and leaves the image: the frames at either end with less than four of the six leg
+        # points tracked are left out (extrapolated, they came out 0.2-0.9 m wrong), the rest solved.
+        rows = list(csv.DictReader(open(d / "tracked.csv")))
+        legs = ("LHip", "LKnee", "LAnkle", "RHip", "RKnee", "RAnkle")
+        mostly = [k for k, r in enumerate(rows) if sum(1 for j in legs if r[j + "_x"]) >= 4]
+        self.assertGreater(mostly[-1] - mostly[0] + 1, 140)
         bvh = (d / "walk.bvh").read_text()
-        self.assertIn("Frames: 171", bvh)
+        self.assertIn(f"Frames: {mostly[-1] - mostly[0] + 1}\n", bvh)
         rc, out, err = run("eval", d / "truth.csv", d / "est.csv", "--json")
         self.assertEqual(rc, 0, err)
         import json

@@ -100,4 +100,12 @@ std::vector<Stretch> SubjectStretches(const std::vector<std::array<Eigen::Vector
 std::vector<Stretch> SeenStretches(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels,
                                    const std::vector<double>& times_s, double min_gap_s);
 
+// The stretch without its first and last frames in which fewer than two
+// thirds of the tracked legs' hip, knee and ankle points are seen (four of
+// six: the walker entering or leaving the image, whose points out of it can
+// only be extrapolated); the stretch as it is when no frame of it has that
+// many seen.
+Stretch MostlySeenPart(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels, Stretch stretch,
+                       const std::array<bool, 2>& legs);
+
 }  // namespace gaitlift::reconstruct

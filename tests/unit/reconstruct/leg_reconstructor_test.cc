@@ -144,21 +144,30 @@ TEST(RobustSolver, StanceAnklesStayPut) {
 
 // A real 640x480 camera 5 m away sees 3.5 m of an 8 m walk: the subject
 // walks in and out of the image. Frames where it is not seen at all are left
-// out; a leg partly out of view takes its angles from a gait cycle away.
-// Measured here: 16.0 mm (27.9 mm with the legs extrapolated instead).
+// out, and so are those at either end with less than two thirds of the legs'
+// points seen (entering and leaving the image); a leg partly out of view in
+// between takes its angles from a gait cycle away.
 TEST(RobustSolver, SubjectWalkingThroughTheImage) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0, 0, /*keep_offscreen=*/false);
   ReconstructionReport report;
   auto est = SolveKnown(s, &report);
   ASSERT_TRUE(est.ok()) << est.status().message();
-  size_t partly = 0;
+  std::vector<int> seen(s.tracks.num_frames(), 0);
   for (size_t f = 0; f < s.tracks.num_frames(); ++f) {
-    int seen = 0;
-    for (int j = 0; j < kNumJoints; ++j) seen += s.tracks.has_joint[j] && s.tracks.points[f][j].valid();
-    if (seen > 0 && seen < 6) ++partly;
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const LegJoints lj = LegOf(side);
+      for (Joint j : {lj.hip, lj.knee, lj.ankle}) seen[f] += s.tracks.points[f][JointIndex(j)].valid() ? 1 : 0;
+    }
   }
-  EXPECT_GT(partly, 20u);  // The case this test is about.
-  EXPECT_GT(report.filled, 100u);
+  const auto first = std::find_if(seen.begin(), seen.end(), [](int n) { return n >= 4; }) - seen.begin();
+  const auto last = seen.rend() - std::find_if(seen.rbegin(), seen.rend(), [](int n) { return n >= 4; }) - 1;
+  ASSERT_LT(first, last);
+  // The case this test is about: frames partly seen at the ends, and within.
+  EXPECT_GT(std::count_if(seen.begin(), seen.begin() + first, [](int n) { return n > 0; }), 5);
+  EXPECT_GT(std::count_if(seen.begin() + first, seen.begin() + last, [](int n) { return n > 0 && n < 6; }), 10);
+  EXPECT_EQ(est->frames.front(), s.tracks.frames[first]);
+  EXPECT_EQ(est->frames.back(), s.tracks.frames[last]);
+  EXPECT_GT(report.filled, 20u);
   auto e = Evaluate(s.truth, *est);
   ASSERT_TRUE(e.ok());
   EXPECT_LT(e->overall.mpjpe_mm, 22.0);
