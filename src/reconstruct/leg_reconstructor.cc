@@ -208,20 +208,10 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   const std::vector<Stretch> in_view = SeenStretches(in.pixels, in.tracks->times_s, kOutOfViewGapS);
   Tracks2d seen_tracks;
   if (!in_view.empty()) {
-    const Stretch longest = *std::max_element(in_view.begin(), in_view.end(), [](const Stretch& a, const Stretch& b) {
+    const Stretch kept = *std::max_element(in_view.begin(), in_view.end(), [](const Stretch& a, const Stretch& b) {
       return a.end - a.begin < b.end - b.begin;
     });
-    // Its first and last frames with less than two thirds of the legs in the
-    // image (walking into or out of it) are left out too: what is outside
-    // can only be extrapolated, and came out 0.2-0.9 m wrong
-    // (docs/benchmarks.md, "Legs half out of the image at the ends").
-    const Stretch kept = MostlySeenPart(in.pixels, longest, in.legs);
     const auto frame = [&](size_t f) { return std::to_string(tracks.frames[f]); };
-    std::string partly;
-    if (kept.begin > longest.begin) partly = frame(longest.begin) + ".." + frame(kept.begin - 1);
-    if (kept.end < longest.end)
-      partly += (partly.empty() ? "" : " and ") + frame(kept.end) + ".." + frame(longest.end - 1);
-    if (!partly.empty()) partly = " (in frames " + partly + " less than two thirds of the legs' points are in view)";
     if (in_view.size() > 1) {
       std::string gaps;
       for (size_t k = 1; k < in_view.size(); ++k) {
@@ -229,14 +219,11 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
       }
       report->warnings.push_back("the subject is out of view (no joint seen for " + FormatFixed(kOutOfViewGapS, 0) +
                                  " s or more) in frames " + gaps + ": solving frames " + frame(kept.begin) + ".." +
-                                 frame(kept.end - 1) + ", the longest stretch in view" + partly +
-                                 "; the other frames are left out");
+                                 frame(kept.end - 1) + ", the longest stretch in view; the other frames are left out");
     } else if (kept.begin > 0 || kept.end < in.pixels.size()) {
-      report->warnings.push_back(
-          "frames " + frame(0) + ".." + frame(in.pixels.size() - 1) + ": the subject is seen only in frames " +
-          frame(longest.begin) + ".." + frame(longest.end - 1) +
-          (partly.empty() ? "" : partly + ": solving frames " + frame(kept.begin) + ".." + frame(kept.end - 1)) +
-          "; the frames outside are left out");
+      report->warnings.push_back("frames " + frame(0) + ".." + frame(in.pixels.size() - 1) +
+                                 ": the subject is seen only in frames " + frame(kept.begin) + ".." +
+                                 frame(kept.end - 1) + "; the frames outside are left out");
     }
     if (kept.begin > 0 || kept.end < in.pixels.size()) {
       seen_tracks = SliceTracks(tracks, kept.begin, kept.end);
@@ -270,7 +257,26 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
     seen_tracks = std::move(kept);
     in.tracks = &seen_tracks;
   }
-  report->frames = in.tracks->num_frames();
+  // The first and last frames with less than two thirds of the legs in the
+  // image (walking into or out of it) help the solve (the hips' path) but
+  // are not written: what is outside can only be extrapolated, and came out
+  // 0.2-0.9 m wrong (docs/benchmarks.md, "Legs half out of the image at the
+  // ends").
+  const Stretch written = MostlySeenPart(in.pixels, {0, in.pixels.size()}, in.legs);
+  if (written.begin > 0 || written.end < in.pixels.size()) {
+    const auto frame = [&](size_t f) { return std::to_string(in.tracks->frames[f]); };
+    std::string ends;
+    if (written.begin > 0) ends = frame(0) + ".." + frame(written.begin - 1);
+    if (written.end < in.pixels.size()) {
+      ends += (ends.empty() ? "" : " and ") + frame(written.end) + ".." + frame(in.pixels.size() - 1);
+    }
+    report->warnings.push_back("in frames " + ends +
+                               " less than two thirds of the legs' points are in view (walking into or out of the "
+                               "image): solved with the rest but not written, their legs could only be "
+                               "extrapolated; writing frames " +
+                               frame(written.begin) + ".." + frame(written.end - 1));
+  }
+  report->frames = in.tracks->num_frames();  // Solved (the written ones: the warning above).
   const bool known = in.thigh_m > 0;
   report->world_source = in.world_from_extrinsics ? "camera extrinsics" : "level camera assumed, floor from the feet";
   report->scale_source = options.thigh_m ? "given limb lengths"
@@ -281,6 +287,18 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
                                                                            : SolveRobust(in, options, report, progress);
   if (!solved.ok()) return solved.status();
   JointTrajectories3d out = std::move(solved).value();
+  if (written.begin > 0 || written.end < in.pixels.size()) {
+    const auto keep = [&](auto* v) {
+      if (v->size() != in.pixels.size()) return;  // Not per frame (an empty optional column).
+      *v = std::vector(v->begin() + static_cast<long>(written.begin), v->begin() + static_cast<long>(written.end));
+    };
+    keep(&out.frames);
+    keep(&out.times_s);
+    keep(&out.positions);
+    keep(&out.quality);
+    keep(&out.contact);
+    keep(&in.pixels);
+  }
   // The gate's measures, in the solver's world (before the floor is placed).
   report->quality = MeasureQuality(out, in.pixels, in.camera, options.noise_px,
                                    std::max(5.0 * options.noise_px, options.robust_loss_px),

@@ -123,8 +123,8 @@ class QualityGate(CliTestCase):
         self.assertIn("% of the leg points seen; a walking person", out)
 
     def test_the_frames_at_the_ends_with_the_legs_out_of_the_image_are_left_out(self):
-        # Only the hips after the first fifth: those frames are not solved (what is out of the image can only be
-        # extrapolated), the first fifth is, and the warning names the frames.
+        # Only the hips after the first fifth: those frames are solved (the hips' path) but not written (the legs out
+        # of the image can only be extrapolated), and the warning names them.
         n = len(self.rows)
         rows = self.hips_only(lambda k: k >= n // 5)
         rc, out, err = run("reconstruct", self.tracks("hips.csv", rows), "--camera", self.camera, "-o",
@@ -135,7 +135,9 @@ class QualityGate(CliTestCase):
         self.assertLess(mostly[-1], n // 5)
         first, end = rows[mostly[0]][0], rows[mostly[-1]][0]
         self.assertIn(f" {rows[mostly[-1] + 1][0]}..", err)
-        self.assertIn(f"less than two thirds of the legs' points are in view): solving frames {first}..{end}", err)
+        self.assertIn("less than two thirds of the legs' points are in view (walking into or out of the image): "
+                      f"solved with the rest but not written, their legs could only be extrapolated; writing frames "
+                      f"{first}..{end}", err)
         with open(self.dir / "j.csv") as f:
             frames = [r["frame"] for r in csv.DictReader(f)]
         self.assertEqual((frames[0], frames[-1], len(frames)), (first, end, mostly[-1] - mostly[0] + 1))
