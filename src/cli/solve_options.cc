@@ -165,6 +165,12 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-floor-m", a->options.floor_sigma_m, "Stance ankle height spread, m, 1 sigma")
       ->capture_default_str()->group(adv);
+  sub->add_option(
+         "--prior-floor-below-m", a->options.floor_below_sigma_m,
+         "With --thigh/--shank: the same below the stance height (heel-off lifts the ankle, nothing lowers it), "
+         "m, 1 sigma (0: as --prior-floor-m)")
+      ->capture_default_str()
+      ->group(adv);
   sub->add_option("--prior-cycle-deg", a->options.cycle_sigma_deg,
                   "Legs partly seen or seen head-on repeat their angles one gait cycle away, degrees, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);

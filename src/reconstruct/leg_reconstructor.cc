@@ -40,6 +40,9 @@ Status LegReconstructorOptions::Validate() const {
   for (const auto& [flag, v] : sigmas) {
     if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(std::string(flag) + ": must be a number > 0");
   }
+  if (!(floor_below_sigma_m >= 0) || !std::isfinite(floor_below_sigma_m)) {
+    return InvalidArgument("--prior-floor-below-m: must be a number >= 0 (0 = as --prior-floor-m)");
+  }
   if (!(std::abs(tilt_mean_deg) <= 30)) return InvalidArgument("--prior-tilt-mean-deg: must be between -30 and 30");
   if (!(travel_heading_deg >= 0) || !std::isfinite(travel_heading_deg)) {
     return InvalidArgument("--prior-travel-deg: must be a number >= 0 (0 = off)");

@@ -1174,11 +1174,16 @@ bool RobustSolver::AddFloor(const Build& b) const {
                                    new model::FloorLevelPrior{1.0 / o_.floor_level_m}),
                                floor_loss, s->win[k].data());
     }
+    // Held closer below the stance height with known lengths only: with the
+    // scale from the floor it moved the scale (docs/benchmarks.md, "The
+    // stance ankle held closer below the floor").
+    const double below_m = known_lengths_ && o_.floor_below_sigma_m > 0 ? o_.floor_below_sigma_m : o_.floor_sigma_m;
     for (int f = 0; f < n_; ++f) {
       const int ka = win_.Index(f), kb = win_.Next(f);
-      problem.AddResidualBlock(new model::AnkleFloorCost(model::FloorCost{win_.Weight(f), 1.0 / o_.floor_sigma_m}),
-                               floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(),
-                               s->win[ka].data(), s->win[kb].data(), glob);
+      problem.AddResidualBlock(
+          new model::AnkleFloorCost(model::FloorCost{win_.Weight(f), 1.0 / o_.floor_sigma_m, 1.0 / below_m}),
+          floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(), s->win[ka].data(), s->win[kb].data(),
+          glob);
     }
   }
   return floor;

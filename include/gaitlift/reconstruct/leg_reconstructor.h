@@ -67,6 +67,12 @@ struct LegReconstructorOptions {
   double hip_accel_m_s2 = 3.0;       // Smoothness of the mid-hip path (1 sigma of acceleration).
   double joint_accel_rad_s2 = 60.0;  // Smoothness of the joint angles (1 sigma of angular acceleration).
   double floor_sigma_m = 0.02;       // How closely the stance ankle keeps its height (extrinsics known).
+  // ... and below that height, with known limb lengths (0: as above; with
+  // the scale from the floor it moved the scale). The lower ankle's height sits on
+  // its lowest through stance and rises off it at heel-off: within 5 mm of it
+  // on the Bandai turns, 6-17 mm above it on CMU and SFU, never below
+  // (docs/benchmarks.md, "The stance ankle held closer below the floor").
+  double floor_below_sigma_m = 0.01;
   // A leg partly seen, or seen within ~50 deg of head-on, repeats its angles
   // one gait cycle away (1 sigma; 0 = off). 7 rather than 10: on the turning
   // walk (1 px, seeds 1, 2, 3, 7) the worst 25.5 -> 23.8 mm, elsewhere

@@ -140,11 +140,13 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
                             model::AnkleHeight(p[0], p[2], p[3], p[4], floor_.w, p[5], 1)
                         ? 0
                         : 1;  // The branch the autodiff form takes.
-    const double w = floor_.w, inv = floor_.inv_sigma;
+    const double w = floor_.w;
     AnkleChain a;
     a.Compute(p[0], p[1 + low], p[3], p[4], w, p[5], low);
     const double level = (1.0 - w) * p[3][kFloor] + w * p[4][kFloor];
-    residuals[0] = (a.ankle()[1] - p[5][kAnkleHeight] - level) * inv;
+    const double above = a.ankle()[1] - p[5][kAnkleHeight] - level;
+    const double inv = above < 0.0 ? floor_.inv_sigma_below : floor_.inv_sigma;  // The branch the autodiff form takes.
+    residuals[0] = above * inv;
     if (double* j = jacobians[0]) {
       for (int c = 0; c < kNumMid; ++c) j[c] = inv * a.D(1, c);
     }

@@ -486,13 +486,15 @@ T AnkleHeight(const T* mid, const T* leg, const T* wa, const T* wb, double w, co
 struct FloorCost {
   double w;
   double inv_sigma;
+  double inv_sigma_below;  // Where the ankle is below the level (heel-off only lifts it).
   template <typename T>
   bool operator()(const T* mid, const T* leg_l, const T* leg_r, const T* wa, const T* wb, const T* glob,
                   T* r) const {
     const T y[2] = {AnkleHeight(mid, leg_l, wa, wb, w, glob, 0), AnkleHeight(mid, leg_r, wa, wb, w, glob, 1)};
     const T low = y[0] < y[1] ? y[0] : y[1];
     const T floor = (1.0 - w) * wa[kFloor] + w * wb[kFloor];
-    r[0] = (low - glob[kAnkleHeight] - floor) * inv_sigma;
+    const T above = low - glob[kAnkleHeight] - floor;
+    r[0] = above * (above < 0.0 ? inv_sigma_below : inv_sigma);
     return true;
   }
 };

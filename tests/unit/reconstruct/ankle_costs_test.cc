@@ -56,19 +56,15 @@ TEST(AnkleCosts, AnkleSlipMatchesAutodiff) {
   }
 }
 
-TEST(AnkleCosts, AnkleFloorMatchesAutodiffWhicheverLegIsLower) {
-  int lower_left = 0, lower_right = 0;
+TEST(AnkleCosts, AnkleFloorMatchesAutodiffWhicheverLegIsLowerAboveOrBelowTheLevel) {
+  int lower_left = 0, lower_right = 0, below = 0, above = 0;
   for (unsigned seed = 1; seed <= 12; ++seed) {
     std::mt19937 rng(seed);
-    const FloorCost floor{0.6, 25.0};
+    const FloorCost floor{0.6, 25.0, 80.0};
     Params x{{Mid(rng), Leg(rng), Leg(rng), Window(rng), Window(rng), kGlobals}};
     x.blocks[3][kFloor] = 0.02;
     x.blocks[4][kFloor] = -0.01;
-    ceres::AutoDiffCostFunction<FloorCost, 1, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> reference(
-        new FloorCost(floor));
-    AnkleFloorCost narrow(floor);
-    ExpectSameAsReference(reference, narrow, x.pointers());
-    // Which leg the case tested: both must occur.
+    // Which leg is lower, and the level 3 cm under or over it: all four must occur.
     const Frame<double> fl = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 0);
     const Frame<double> fr = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 1);
     const double yl = Ankle(Knee(Hip(x.blocks[0].data(), fl, kGlobals.data(), 0), fl, x.blocks[1].data(), kGlobals.data()),
@@ -76,9 +72,22 @@ TEST(AnkleCosts, AnkleFloorMatchesAutodiffWhicheverLegIsLower) {
     const double yr = Ankle(Knee(Hip(x.blocks[0].data(), fr, kGlobals.data(), 1), fr, x.blocks[2].data(), kGlobals.data()),
                             fr, x.blocks[2].data(), kGlobals.data())[1];
     ++(yl < yr ? lower_left : lower_right);
+    const double level = 0.4 * 0.02 + 0.6 * -0.01;
+    const double offset = seed % 3 == 0 ? 0.03 : -0.03;  // Ankle above (+) or below (-) the level.
+    x.blocks[5][kAnkleHeight] = std::min(yl, yr) - level - offset;
+    ++(offset < 0 ? below : above);
+    ceres::AutoDiffCostFunction<FloorCost, 1, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> reference(
+        new FloorCost(floor));
+    AnkleFloorCost narrow(floor);
+    ExpectSameAsReference(reference, narrow, x.pointers());
+    double r = 0;
+    ASSERT_TRUE(narrow.Evaluate(x.pointers().data(), &r, nullptr));
+    EXPECT_NEAR(r, offset * (offset < 0 ? 80.0 : 25.0), 1e-9);
   }
   EXPECT_GT(lower_left, 0);
   EXPECT_GT(lower_right, 0);
+  EXPECT_GT(below, 0);
+  EXPECT_GT(above, 0);
 }
 
 TEST(LinearCosts, SecondDifferenceAndEqualMatchAutodiff) {
