@@ -265,13 +265,15 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   // are not written: what is outside can only be extrapolated, and came out
   // 0.2-0.9 m wrong (docs/benchmarks.md, "Legs half out of the image at the
   // ends").
-  const Stretch written = MostlySeenPart(in.pixels, {0, in.pixels.size()}, in.legs);
-  if (written.begin > 0 || written.end < in.pixels.size()) {
+  const size_t solved_frames = in.pixels.size();
+  const Stretch written = MostlySeenPart(in.pixels, {0, solved_frames}, in.legs);
+  const bool ends_left_out = written.begin > 0 || written.end < solved_frames;
+  if (ends_left_out) {
     const auto frame = [&](size_t f) { return std::to_string(in.tracks->frames[f]); };
     std::string ends;
     if (written.begin > 0) ends = frame(0) + ".." + frame(written.begin - 1);
-    if (written.end < in.pixels.size()) {
-      ends += (ends.empty() ? "" : " and ") + frame(written.end) + ".." + frame(in.pixels.size() - 1);
+    if (written.end < solved_frames) {
+      ends += (ends.empty() ? "" : " and ") + frame(written.end) + ".." + frame(solved_frames - 1);
     }
     report->warnings.push_back("in frames " + ends +
                                " less than two thirds of the legs' points are in view (walking into or out of the "
@@ -290,9 +292,9 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
                                                                            : SolveRobust(in, options, report, progress);
   if (!solved.ok()) return solved.status();
   JointTrajectories3d out = std::move(solved).value();
-  if (written.begin > 0 || written.end < in.pixels.size()) {
+  if (ends_left_out) {
     const auto keep = [&](auto* v) {
-      if (v->size() != in.pixels.size()) return;  // Not per frame (an empty optional column).
+      if (v->size() != solved_frames) return;  // Not per frame (an empty optional column).
       *v = std::vector(v->begin() + static_cast<long>(written.begin), v->begin() + static_cast<long>(written.end));
     };
     keep(&out.frames);

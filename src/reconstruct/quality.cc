@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "gaitlift/core/text.h"
+#include "gaitlift/core/units.h"
 
 namespace gaitlift::reconstruct {
 namespace {
@@ -52,7 +53,7 @@ double TimeAt(const std::vector<double>& times_s, size_t f) {
 // degrees: thigh and shank angles from the vertical in the plane the hips
 // face (forward = the hips' left x up).
 double KneeForwardFraction(const JointTrajectories3d& joints) {
-  const double limit = -15.0 * M_PI / 180.0;
+  const double limit = DegToRad(-15.0);
   size_t frames = 0, forward = 0;
   for (size_t f = 0; f < joints.num_frames(); ++f) {
     Eigen::Vector3d left = joints.at(f, Joint::kLHip) - joints.at(f, Joint::kRHip);
@@ -300,7 +301,7 @@ Stretch MostlySeenPart(const std::vector<std::array<Eigen::Vector2d, kNumJoints>
   Stretch part = stretch;
   while (part.begin < part.end && !mostly_seen(part.begin)) ++part.begin;
   while (part.end > part.begin && !mostly_seen(part.end - 1)) --part.end;
-  return part.begin < part.end && tracked > 0 ? part : stretch;
+  return part.begin < part.end ? part : stretch;
 }
 
 }  // namespace gaitlift::reconstruct
