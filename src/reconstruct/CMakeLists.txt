@@ -1,5 +1,5 @@
 gaitlift_add_library(NAME gaitlift_reconstruct
-  SRCS metrics.cc quality.cc self_calibration.cc leg_reconstructor.cc robust_solver.cc robust_segments.cc least_squares.cc sparse_cholesky.cc paper_ga.cc ga_sequence.cc
+  SRCS metrics.cc quality.cc edge_on_legs.cc self_calibration.cc leg_reconstructor.cc robust_solver.cc robust_segments.cc least_squares.cc sparse_cholesky.cc paper_ga.cc ga_sequence.cc
   PUBLIC_LINK_LIBS gaitlift::core gaitlift::camera
   PRIVATE_LINK_LIBS nlohmann_json::nlohmann_json Ceres::ceres amd camd)
 # What runs Ceres Solver's solve (reference_minimiser.h): the reference

@@ -13,6 +13,7 @@
 #include "cost_functions/leg_model.h"
 #include "cost_functions/leg_observation_cost.h"
 #include "cost_functions/linear_costs.h"
+#include "edge_on_legs.h"
 #include "gaitlift/core/anthropometry.h"
 #include "gaitlift/core/units.h"
 #include "least_squares.h"
@@ -62,6 +63,11 @@ constexpr double kMaxKneeFlexion = DegToRad(150.0);
 // A knee seen edge-on takes its mirror image where that is this much nearer
 // the flexion one gait cycle away.
 constexpr double kCycleKneeDeg = 15.0;
+// A leg plane whose normal is this near square to the knee's ray (the cosine
+// between them, ~14 degrees) is seen edge-on: its crossing with the ray is
+// ill-conditioned and the knee's and ankle's depths come from the limbs'
+// spheres (docs/benchmarks.md, "Legs seen edge-on").
+constexpr double kEdgeOnCos = 0.25;
 
 bool Has(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
 
@@ -186,8 +192,15 @@ class RobustSolver {
   // thigh's share set.
   void UseSharedLengths(State* s);
   // Leg and foot angles from the rays' crossings with the leg planes; with
-  // feet_only the leg angles stay and only the feet are set.
+  // feet_only the leg angles stay and only the feet are set. Where a leg
+  // plane is seen edge-on the angles come from the limbs' spheres instead
+  // (ChooseEdgeOn).
   void InitialiseAngles(State* s, bool feet_only = false) const;
+  // InitialiseAngles's frames whose leg plane is seen edge-on (edge[f]): their
+  // angles chosen along each run of them (edge_on_legs.h).
+  void ChooseEdgeOn(const std::vector<unsigned char>& edge, const std::vector<EdgeOnLegFrame>& frames,
+                    const std::array<double, model::kNumGlobals>& glob, std::vector<double>* alpha,
+                    std::vector<double>* shank) const;
   // Turns each heading window to face the way the knees bend (or, seen from
   // the front or back, the hips' left-right order says); sets alt_ where the
   // two cues disagree.
@@ -493,6 +506,8 @@ void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
     const LegJoints lj = LegOf(static_cast<Side>(side));
     std::vector<double> alpha(n_, kNaN), shank(n_, kNaN), foot[2] = {std::vector<double>(n_, kNaN),
                                                                       std::vector<double>(n_, kNaN)};
+    std::vector<unsigned char> edge(n_, 0);
+    std::vector<EdgeOnLegFrame> edge_frames(feet_only ? 0 : n_);
     for (int f = 0; f < n_; ++f) {
       const double w = win_.Weight(f);
       const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(), s->win[win_.Next(f)].data(), w, side);
@@ -515,6 +530,11 @@ void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
         alpha[f] = s->leg[side][f][0];
         shank[f] = s->leg[side][f][0] - s->leg[side][f][1];
       }
+      if (!feet_only && Obs(f, lj.knee) && Obs(f, lj.ankle) && std::abs(Ray(f, lj.knee).dot(fr.left)) < kEdgeOnCos) {
+        edge[f] = 1;
+        edge_frames[f] = {hip, fr.fwd, fr.down, Ray(f, lj.knee), Ray(f, lj.ankle)};
+        continue;
+      }
       bool have_knee = !feet_only && on_plane(lj.knee, &knee);
       if (have_knee) alpha[f] = angle(knee - hip);
       const Eigen::Vector3d knee_model =
@@ -533,6 +553,7 @@ void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
         if (on_plane(points[q], &p)) foot[q][f] = angle(p - ankle_model);
       }
     }
+    ChooseEdgeOn(edge, edge_frames, s->glob, &alpha, &shank);
     FillGaps(&alpha, 0.0);
     FillGaps(&shank, 0.0);
     s->leg[side].resize(n_);
@@ -546,6 +567,35 @@ void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
     FillGaps(&foot[1], -0.6);
     s->foot[side][0] = foot[0];
     s->foot[side][1] = foot[1];
+  }
+}
+
+void RobustSolver::ChooseEdgeOn(const std::vector<unsigned char>& edge, const std::vector<EdgeOnLegFrame>& frames,
+                                const std::array<double, model::kNumGlobals>& glob, std::vector<double>* alpha,
+                                std::vector<double>* shank) const {
+  EdgeOnLegOptions o;
+  o.thigh_m = glob[model::kScale] * glob[model::kThighRatio];
+  o.shank_m = glob[model::kScale] * (1 - glob[model::kThighRatio]);
+  o.frame_dt_s = 1.0 / in_.fps;
+  const int n = static_cast<int>(edge.size());
+  auto known = [&](int f) -> std::optional<std::array<double, 2>> {
+    if (f < 0 || f >= n || edge[f] || std::isnan((*alpha)[f]) || std::isnan((*shank)[f])) return std::nullopt;
+    return std::array<double, 2>{(*alpha)[f], (*alpha)[f] - (*shank)[f]};
+  };
+  for (int a = 0; a < n;) {
+    if (!edge[a]) {
+      ++a;
+      continue;
+    }
+    int b = a;
+    while (b < n && edge[b]) ++b;
+    const std::vector<EdgeOnLegFrame> run(frames.begin() + a, frames.begin() + b);
+    const auto angles = ChooseEdgeOnLegAngles(run, centre_, o, known(a - 1), known(b));
+    for (int f = a; f < b; ++f) {
+      (*alpha)[f] = angles[f - a][0];
+      (*shank)[f] = angles[f - a][0] - angles[f - a][1];
+    }
+    a = b;
   }
 }
 

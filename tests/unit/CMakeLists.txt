@@ -19,7 +19,7 @@ gaitlift_add_test(NAME synth_test LABEL unit/synth
 gaitlift_add_test(NAME reconstruct_test LABEL unit/reconstruct
   SRCS reconstruct/metrics_test.cc reconstruct/leg_reconstructor_test.cc reconstruct/paper_ga_test.cc
        reconstruct/leg_observation_cost_test.cc reconstruct/ankle_costs_test.cc reconstruct/least_squares_test.cc
-       reconstruct/sparse_cholesky_test.cc
+       reconstruct/sparse_cholesky_test.cc reconstruct/edge_on_legs_test.cc
   LINK_LIBS gaitlift::reconstruct gaitlift::reconstruct_ceres gaitlift::synth gaitlift_test_support Ceres::ceres)
 target_include_directories(reconstruct_test PRIVATE ${PROJECT_SOURCE_DIR}/src/reconstruct)
 gaitlift_add_test(NAME exporters_test LABEL unit/exporters
