@@ -68,6 +68,10 @@ constexpr double kCycleKneeDeg = 15.0;
 // ill-conditioned and the knee's and ankle's depths come from the limbs'
 // spheres (docs/benchmarks.md, "Legs seen edge-on").
 constexpr double kEdgeOnCos = 0.25;
+// A fit from the edge-on start whose final cost exceeds this per pixel
+// observation (good fits of walks end at 0.8-1.35) is solved again from the
+// planes' crossings (Run).
+constexpr double kRetryCostPerObservation = 1.4;
 
 bool Has(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
 
@@ -186,6 +190,10 @@ class RobustSolver {
   bool Obs(int f, Joint j) const { return Has(in_.pixels[f][JointIndex(j)]); }
 
   void Initialise();
+  // Run's solve from the start Initialise made: the facings compared, stage
+  // 0, what it finds (period, stance...), stage 1; the report's final cost
+  // says how well it ended.
+  void SolveFromStart(ReconstructionReport* report, int threads);
   // This input's shared lengths (SolveRobust's second pass) in a state
   // solved with its own: the scene scaled about the camera centre to the
   // shared leg (the same image, only the floor's height moves), the
@@ -194,8 +202,9 @@ class RobustSolver {
   // Leg and foot angles from the rays' crossings with the leg planes; with
   // feet_only the leg angles stay and only the feet are set. Where a leg
   // plane is seen edge-on the angles come from the limbs' spheres instead
-  // (ChooseEdgeOn).
-  void InitialiseAngles(State* s, bool feet_only = false) const;
+  // (ChooseEdgeOn), unless edge_on_start_ is off. Returns the legs and frames
+  // seen so.
+  int InitialiseAngles(State* s, bool feet_only = false) const;
   // InitialiseAngles's frames whose leg plane is seen edge-on (edge[f]): their
   // angles chosen along each run of them (edge_on_legs.h).
   void ChooseEdgeOn(const std::vector<unsigned char>& edge, const std::vector<EdgeOnLegFrame>& frames,
@@ -311,6 +320,10 @@ class RobustSolver {
   double leg_ = 1.0;  // thigh + shank in model units (initial when free)
   State state_;
   std::optional<State> alt_;  // The other initial facing (hips vs knees), when they disagree.
+  // Legs seen edge-on start from the limbs' spheres; with how many legs and
+  // frames the start found so.
+  bool edge_on_start_ = true;
+  int edge_leg_frames_ = 0;
   // The cycle prior pulls towards the state's legs one cycle away (unary)
   // instead of linking the frames (the full-rate pass after a coarse one).
   bool cycle_toward_state_ = false;
@@ -427,7 +440,7 @@ void RobustSolver::Initialise() {
   FillGaps(&psi, overall);
   for (int k = 0; k < win_.count; ++k) s.win[k][model::kHeading] = psi[k];
 
-  InitialiseAngles(&s);
+  edge_leg_frames_ = InitialiseAngles(&s);
   // 4. Which way each window faces.
   InitialiseFacing(&s);
 }
@@ -501,7 +514,8 @@ void RobustSolver::InitialiseFacing(State* s) {
   face(s, knee_flip);
 }
 
-void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
+int RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
+  int edge_count = 0;
   for (int side = 0; side < 2; ++side) {
     const LegJoints lj = LegOf(static_cast<Side>(side));
     std::vector<double> alpha(n_, kNaN), shank(n_, kNaN), foot[2] = {std::vector<double>(n_, kNaN),
@@ -530,7 +544,10 @@ void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
         alpha[f] = s->leg[side][f][0];
         shank[f] = s->leg[side][f][0] - s->leg[side][f][1];
       }
-      if (!feet_only && Obs(f, lj.knee) && Obs(f, lj.ankle) && std::abs(Ray(f, lj.knee).dot(fr.left)) < kEdgeOnCos) {
+      const bool edge_on =
+          !feet_only && Obs(f, lj.knee) && Obs(f, lj.ankle) && std::abs(Ray(f, lj.knee).dot(fr.left)) < kEdgeOnCos;
+      edge_count += edge_on;
+      if (edge_on && edge_on_start_) {
         edge[f] = 1;
         edge_frames[f] = {hip, fr.fwd, fr.down, Ray(f, lj.knee), Ray(f, lj.ankle)};
         continue;
@@ -568,6 +585,7 @@ void RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
     s->foot[side][0] = foot[0];
     s->foot[side][1] = foot[1];
   }
+  return edge_count;
 }
 
 void RobustSolver::ChooseEdgeOn(const std::vector<unsigned char>& edge, const std::vector<EdgeOnLegFrame>& frames,
@@ -1534,8 +1552,7 @@ StatusOr<JointTrajectories3d> RobustSolver::RunFrom(const SegmentEnd& end, Recon
   return Output(state_, report);
 }
 
-StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, int threads) {
-  Initialise();
+void RobustSolver::SolveFromStart(ReconstructionReport* report, int threads) {
   // Two facings are solved side by side, each evaluating on its own thread.
   eval_threads_ = alt_ ? 1 : threads;
   if (alt_ || in_.toe || in_.heel || o_.stance_slip_m_s > 0 || o_.cycle_sigma_deg > 0 || o_.thigh_sum_sigma_deg > 0 ||
@@ -1573,6 +1590,28 @@ StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, in
     FindStance(&state_);
   }
   BuildAndSolve(&state_, report, 1);
+}
+
+StatusOr<JointTrajectories3d> RobustSolver::Run(ReconstructionReport* report, int threads) {
+  Initialise();
+  SolveFromStart(report, threads);
+  if (edge_leg_frames_ > 0 &&
+      report->final_cost > kRetryCostPerObservation * static_cast<double>(report->observations)) {
+    // Legs seen edge-on and a poor fit: the start from the planes' crossings
+    // is solved too, and the lower final cost kept (docs/benchmarks.md,
+    // "Legs seen edge-on").
+    RobustSolver other(*this);
+    other.edge_on_start_ = false;
+    other.Initialise();
+    ReconstructionReport other_report = *report;
+    other.SolveFromStart(&other_report, threads);
+    const bool failed = report->termination == ReconstructionReport::Termination::kFailure;
+    const bool other_failed = other_report.termination == ReconstructionReport::Termination::kFailure;
+    if (!other_failed && (failed || other_report.final_cost < report->final_cost)) {
+      state_ = std::move(other.state_);
+      *report = other_report;
+    }
+  }
   if (report->termination == ReconstructionReport::Termination::kFailure) {
     return FailedPrecondition("the solver failed: " + report->message);
   }

@@ -118,10 +118,9 @@ class Importers(CliTestCase):
         cam = self.write("cam.yaml", "image_width: 1080\nimage_height: 1920\n"
                                      "camera_matrix: [1600, 0, 540, 0, 1600, 960, 0, 0, 1]\n")
         a, b = self.dir / "a.csv", self.dir / "b.csv"
-        # A person balancing, not walking: the gate refuses the fit (knees bent forwards), --force writes it, and
-        # the folder and its CSV must give the same bytes either way.
-        rc, _, err = run("reconstruct", op, "--camera", cam, "-o", a, "--fps", "60", "--height", "1.7", "-q")
-        self.assertEqual(rc, 4, err)
+        # A person balancing, not walking (with this guessed camera the gate passes the fit; with the real one,
+        # test_vision.py, it refuses it): --force writes it whatever the gate says, and the folder and its CSV must
+        # give the same bytes.
         rc, _, err = run("reconstruct", op, "--camera", cam, "-o", a, "--fps", "60", "--height", "1.7", "-q", "--force")
         self.assertEqual(rc, 0, err)
         rc, _, err = run("reconstruct", self.dir / "op.csv", "--camera", cam, "-o", b, "--height", "1.7", "-q",
