@@ -70,9 +70,10 @@ constexpr double kCycleKneeDeg = 15.0;
 constexpr double kEdgeOnCos = 0.25;
 // A fit from the edge-on start whose final cost exceeds this per pixel
 // observation is solved again from the planes' crossings (Run). The bench's
-// turns, loops and side-on walks end at 0.8-1.6 (1.4 re-solved 2 of the 9
-// report loops for nothing, 8 % of their time); the fits the other start
-// mends end at 1.9-2.2 (docs/benchmarks.md, "Legs seen edge-on").
+// loops and side-on walks end at 0.8-1.6 (1.4 re-solved 2 of the 9 report
+// loops for nothing, 8 % of their time), one turning walk at 1.8-1.9; the
+// fits the other start mends end at 1.9-2.2 (docs/benchmarks.md, "Legs seen
+// edge-on").
 constexpr double kRetryCostPerObservation = 1.6;
 
 bool Has(const Eigen::Vector2d& p) { return !std::isnan(p.x()); }
