@@ -20,7 +20,8 @@ constexpr double kMinFlexionRad = 0.0, kMaxFlexionRad = 2.4;
 constexpr double kMinThighRad = -0.8, kMaxThighRad = 1.2;
 
 // Points at distance `radius` from `centre` along the ray c + t d (t > 0):
-// one or two, or the ray's nearest point with the miss in metres.
+// one or two, or the ray's nearest point in front of c with the miss in
+// metres; none if the sphere is behind c.
 int SphereHits(const Eigen::Vector3d& c, const Eigen::Vector3d& d, const Eigen::Vector3d& centre, double radius,
                Eigen::Vector3d out[2], double* miss_m) {
   const Eigen::Vector3d oc = c - centre;
@@ -28,6 +29,7 @@ int SphereHits(const Eigen::Vector3d& c, const Eigen::Vector3d& d, const Eigen::
   const double disc = b * b - (oc.squaredNorm() - radius * radius);
   *miss_m = 0.0;
   if (disc < 0) {
+    if (b >= 0) return 0;  // The nearest point is behind the camera.
     out[0] = c - b * d;
     *miss_m = (out[0] - centre).norm() - radius;
     return 1;

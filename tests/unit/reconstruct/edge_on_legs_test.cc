@@ -94,13 +94,17 @@ TEST(EdgeOnLegs, TheNeighboursAnglesChooseForOneFrame) {
 }
 
 TEST(EdgeOnLegs, RaysBehindTheCameraGiveABentKneeUnderTheHip) {
-  Walk w = WalkTowards(3);
-  for (auto& fr : w.frames) fr.knee_ray = fr.ankle_ray = Eigen::Vector3d(0.0, 0.0, -1.0);
-  const auto got =
-      ChooseEdgeOnLegAngles(w.frames, Eigen::Vector3d(0.0, 1.0, 0.0), Options(), std::nullopt, std::nullopt);
-  for (const auto& a : got) {
-    EXPECT_DOUBLE_EQ(a[0], 0.0);
-    EXPECT_GT(a[1], 0.0);
+  // Straight back (both depths behind the camera), and back and up (the ray
+  // misses the spheres, its nearest point behind the camera).
+  for (const Eigen::Vector3d& ray : {Eigen::Vector3d(0.0, 0.0, -1.0), Eigen::Vector3d(0.0, 0.6, -0.8)}) {
+    Walk w = WalkTowards(3);
+    for (auto& fr : w.frames) fr.knee_ray = fr.ankle_ray = ray;
+    const auto got =
+        ChooseEdgeOnLegAngles(w.frames, Eigen::Vector3d(0.0, 1.0, 0.0), Options(), std::nullopt, std::nullopt);
+    for (const auto& a : got) {
+      EXPECT_DOUBLE_EQ(a[0], 0.0) << ray.transpose();
+      EXPECT_GT(a[1], 0.0) << ray.transpose();
+    }
   }
 }
 
