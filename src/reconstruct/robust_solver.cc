@@ -547,6 +547,8 @@ int RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
         alpha[f] = s->leg[side][f][0];
         shank[f] = s->leg[side][f][0] - s->leg[side][f][1];
       }
+      // The knee's ray against the plane's normal, on_plane's denominator (not EdgeOn(), the view along the walk):
+      // below kEdgeOnCos the crossing is ill-conditioned.
       const bool edge_on =
           !feet_only && Obs(f, lj.knee) && Obs(f, lj.ankle) && std::abs(Ray(f, lj.knee).dot(fr.left)) < kEdgeOnCos;
       edge_count += edge_on;
