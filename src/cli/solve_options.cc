@@ -147,6 +147,11 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
                   "The two leg planes' mean tilt (the stance width) about that mean, 1 sigma (Cauchy; "
                   "--prior-tilt-deg / sqrt(2) or more: off)")
       ->capture_default_str()->group(adv);
+  sub->add_option("--prior-walk-stance-deg", a->options.walk_stance_deg,
+                  "The walk's own stance (one mean tilt for the whole walk, found from the tracks) about "
+                  "--prior-tilt-mean-deg, 1 sigma (0: held at that mean)")
+      ->capture_default_str()
+      ->group(adv);
   sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg,
                   "Leg plane turn from the heading plus the leg's splay, each window, 1 sigma")
       ->capture_default_str()->group(adv);

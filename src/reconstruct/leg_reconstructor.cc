@@ -40,6 +40,9 @@ Status LegReconstructorOptions::Validate() const {
   for (const auto& [flag, v] : sigmas) {
     if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(std::string(flag) + ": must be a number > 0");
   }
+  if (!(walk_stance_deg >= 0) || !std::isfinite(walk_stance_deg)) {
+    return InvalidArgument("--prior-walk-stance-deg: must be a number >= 0 (0 = held at --prior-tilt-mean-deg)");
+  }
   if (!(floor_below_sigma_m >= 0) || !std::isfinite(floor_below_sigma_m)) {
     return InvalidArgument("--prior-floor-below-m: must be a number >= 0 (0 = as --prior-floor-m)");
   }

@@ -261,6 +261,8 @@ class RobustSolver {
   void AddThighRatioPrior(const Build& b) const;
   // the two legs' mean tilt (the stance width),
   void AddStanceWidth(const Build& b) const;
+  // whether the walk's own stance is found (the tilt priors' centre),
+  bool WalkStanceFree(int stage) const { return stage > 0 && o_.walk_stance_deg > 0; }
   // the heading following the hips' travel,
   void AddTravelHeading(const Build& b) const;
   // the pelvis's yaw and roll, the toes' turn out, the pelvis width,
@@ -345,6 +347,7 @@ void RobustSolver::Initialise() {
   s.glob[model::kToeLength] = kToePerLeg * leg_;
   s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
   s.glob[model::kAnkleHeight] = kAnkleHeightPerLeg * leg_;
+  s.glob[model::kStanceTilt] = 0.0;
   if (floor_scale_) {
     // Start from an average adult (1.75 m): the floor decides the rest.
     s.glob[model::kScale] = leg_ = in_.shared_scale > 0   ? in_.shared_scale
@@ -1155,10 +1158,21 @@ void RobustSolver::AddStanceWidth(const Build& b) const {
     const double extra = 1.0 / std::pow(DegToRad(stiff * o_.stance_width_deg), 2) - 2.0 * inv_tilt * inv_tilt;
     const ceres::LossFunction* width_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(2.0));
     for (int k = 0; k < win_.count; ++k) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::StanceWidth, 1, kW>(
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::StanceWidth, 1, kW, kG>(
                                    new model::StanceWidth{tilt_mean, std::sqrt(extra)}),
-                               width_loss, s->win[k].data());
+                               width_loss, s->win[k].data(), b.s->glob.data());
     }
+  }
+  // The walk's own stance: the tilt priors centre on the population's mean
+  // plus it, so that a wide stance (turning walks, 0-4 degrees outwards
+  // where the straight walks are 1-3 inwards) is found over the whole walk
+  // rather than pulled in window by window. From stage 1 on: free in stage 0
+  // it set the gross pose of a loop whose ankles are mostly out of view
+  // wrong (docs/benchmarks.md, "The walk's own stance").
+  if (WalkStanceFree(b.stage)) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::GlobalPrior, 1, kG>(new model::GlobalPrior{
+                                 model::kStanceTilt, 0.0, OnceWeight() / DegToRad(o_.walk_stance_deg)}),
+                             nullptr, b.s->glob.data());
   }
 }
 
@@ -1291,6 +1305,7 @@ void RobustSolver::FixWhatIsKnown(const Build& b, bool floor, bool belt) const {
     fixed.push_back(model::kBeltX);
     fixed.push_back(model::kBeltZ);
   }
+  if (!WalkStanceFree(b.stage)) fixed.push_back(model::kStanceTilt);
   if (!(o_.splay_deg > 0)) {
     fixed.push_back(model::kSplayLeft);
     fixed.push_back(model::kSplayRight);

@@ -160,7 +160,8 @@ class Synth(CliTestCase):
         for flag, value in (("--prior-tilt-deg", "0"), ("--prior-hip-accel", "-3"), ("--robust-loss-px", "nan"),
                             ("--prior-stance-slip", "-0.1"), ("--prior-travel-deg", "-1"),
                             ("--prior-thigh-sum-deg", "-5"), ("--prior-foot-deg", "-1"),
-                            ("--prior-stance-width-deg", "0"), ("--prior-floor-below-m", "-0.01")):
+                            ("--prior-stance-width-deg", "0"), ("--prior-floor-below-m", "-0.01"),
+                            ("--prior-walk-stance-deg", "-1")):
             self.assertBadInput(["reconstruct", good, "--camera", "paper", "-o", out, flag, value], [flag], [out])
 
 

@@ -102,4 +102,6 @@ class WalkingInPlace(CliTestCase):
         self.assertLess(outliers, 20, summary)
         self.assertNotIn("iteration limit", out)
         pelvis_m = float(out.split("pelvis ")[1].split(" m")[0])
-        self.assertGreater(pelvis_m, 0.2, out)
+        # The walk's hip joints are 0.18 m apart (scripts/make-demo); the mirrored pose had 0.002.
+        self.assertGreater(pelvis_m, 0.12, out)
+        self.assertLess(pelvis_m, 0.24, out)

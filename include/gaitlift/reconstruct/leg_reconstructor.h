@@ -50,6 +50,12 @@ struct LegReconstructorOptions {
   // adds has a Cauchy loss (a wide stance escapes it), and max_tilt_deg /
   // sqrt(2) or more adds nothing. 2 lowered MPJPE at 1 px (see robust_solver.cc).
   double stance_width_deg = 2.0;
+  // Prior on the walk's own stance about tilt_mean_deg: one angle for the
+  // whole walk on which the tilt and stance-width priors centre, found from
+  // stage 1 on (1 sigma; 0 = held at tilt_mean_deg). Stances differ by walk:
+  // the turning walks here stand 0-4 deg outwards, the straight ones 1-3
+  // inwards (docs/benchmarks.md, "The walk's own stance").
+  double walk_stance_deg = 1.0;
   double leg_yaw_deg = 5.0;         // Prior on a leg plane's turn from the pelvis heading plus the leg's splay (1 sigma).
   // Prior on each leg's splay, its plane's mean turn outwards from the
   // pelvis heading over the sequence (1 sigma; 0 = no splay). Real legs

@@ -27,7 +27,7 @@ enum GlobalIndex {
   kToeLength = 3,
   kHeelLength = 4,
   kAnkleHeight = 5,
-  kToeOutLeft = 6,   // Foot progression angle: the foot turned outwards from the leg plane.
+  kToeOutLeft = 6,  // Foot progression angle: the foot turned outwards from the leg plane.
   kToeOutRight = 7,
   // Each leg plane's mean turn from the pelvis heading over the sequence,
   // positive outwards for either leg: the windows' leg yaws keep near it.
@@ -39,7 +39,10 @@ enum GlobalIndex {
   // z): zero walking over ground, the belt's on a treadmill.
   kBeltX = 10,
   kBeltZ = 11,
-  kNumGlobals = 12
+  // The walk's own stance: its legs' mean tilt less the prior's mean (the
+  // tilt priors centre on their sum).
+  kStanceTilt = 12,
+  kNumGlobals = 13
 };
 // kFloor: the stance ankle's height offset in the window (uneven or sloping floors).
 enum WindowIndex { kHeading = 0, kTiltLeft = 1, kTiltRight = 2, kYawLeft = 3, kYawRight = 4, kFloor = 5, kNumWindow = 6 };
@@ -309,16 +312,17 @@ struct HeadingFollowsTravel {
 };
 
 // Gaussian prior on the change of the heading between windows, on the
-// tilts (about tilt_mean_rad: negative brings the feet in under the body)
-// and on the leg yaws (about the legs' splay).
+// tilts (about tilt_mean_rad plus the walk's own stance, kStanceTilt:
+// negative brings the feet in under the body) and on the leg yaws (about
+// the legs' splay).
 struct WindowPrior {
   double inv_sigma_heading, tilt_mean_rad, inv_sigma_tilt, inv_sigma_yaw, inv_sigma_floor_change;
   double lean_rad = 0.0;  // Window b's lean into its turn (positive: to the left), which tilts the legs apart.
   template <typename T>
   bool operator()(const T* a, const T* b, const T* glob, T* r) const {
     r[0] = (b[kHeading] - a[kHeading]) * inv_sigma_heading;
-    r[1] = (b[kTiltLeft] - (tilt_mean_rad - lean_rad)) * inv_sigma_tilt;
-    r[2] = (b[kTiltRight] - (tilt_mean_rad + lean_rad)) * inv_sigma_tilt;
+    r[1] = (b[kTiltLeft] - (tilt_mean_rad + glob[kStanceTilt] - lean_rad)) * inv_sigma_tilt;
+    r[2] = (b[kTiltRight] - (tilt_mean_rad + glob[kStanceTilt] + lean_rad)) * inv_sigma_tilt;
     r[3] = (b[kYawLeft] - glob[kSplayLeft]) * inv_sigma_yaw;
     r[4] = (b[kYawRight] + glob[kSplayRight]) * inv_sigma_yaw;
     r[5] = (b[kFloor] - a[kFloor]) * inv_sigma_floor_change;
@@ -326,14 +330,15 @@ struct WindowPrior {
   }
 };
 
-// The two legs' mean tilt (the stance width) about tilt_mean_rad: held on
+// The two legs' mean tilt (the stance width) about tilt_mean_rad plus the
+// walk's own stance: held on
 // top of each leg's own tilt prior, whose difference stays free to follow the
 // pelvis swaying over the stance foot.
 struct StanceWidth {
   double tilt_mean_rad, inv_sigma;
   template <typename T>
-  bool operator()(const T* w, T* r) const {
-    r[0] = (0.5 * (w[kTiltLeft] + w[kTiltRight]) - tilt_mean_rad) * inv_sigma;
+  bool operator()(const T* w, const T* glob, T* r) const {
+    r[0] = (0.5 * (w[kTiltLeft] + w[kTiltRight]) - (tilt_mean_rad + glob[kStanceTilt])) * inv_sigma;
     return true;
   }
 };
@@ -343,8 +348,8 @@ struct TiltPrior {
   double lean_rad = 0.0;  // As WindowPrior's, for the first window.
   template <typename T>
   bool operator()(const T* a, const T* glob, T* r) const {
-    r[0] = (a[kTiltLeft] - (tilt_mean_rad - lean_rad)) * inv_sigma_tilt;
-    r[1] = (a[kTiltRight] - (tilt_mean_rad + lean_rad)) * inv_sigma_tilt;
+    r[0] = (a[kTiltLeft] - (tilt_mean_rad + glob[kStanceTilt] - lean_rad)) * inv_sigma_tilt;
+    r[1] = (a[kTiltRight] - (tilt_mean_rad + glob[kStanceTilt] + lean_rad)) * inv_sigma_tilt;
     r[2] = (a[kYawLeft] - glob[kSplayLeft]) * inv_sigma_yaw;
     r[3] = (a[kYawRight] + glob[kSplayRight]) * inv_sigma_yaw;
     r[4] = a[kFloor] * 1e3;  // The first window sets the floor; the global ankle height absorbs it.

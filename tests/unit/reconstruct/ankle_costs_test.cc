@@ -39,8 +39,8 @@ std::vector<double> Window(std::mt19937& rng) {
 }
 // One value per GlobalIndex entry (splays and a moving belt included, so
 // their derivatives are compared too); the block is kNumGlobals long.
-static_assert(kNumGlobals == 12, "give the new global a test value");
-const std::vector<double> kGlobals = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15, 0.2, 0.15, 0.3, -0.1};
+static_assert(kNumGlobals == 13, "give the new global a test value");
+const std::vector<double> kGlobals = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15, 0.2, 0.15, 0.3, -0.1, 0.04};
 
 TEST(AnkleCosts, AnkleSlipMatchesAutodiff) {
   for (int side : {0, 1}) {

@@ -375,6 +375,46 @@ TEST(RobustSolver, TheStanceWidthPriorKeepsTheStepWidth) {
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 0.2) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
 
+// The legs' mean tilt from vertical over the walk (degrees, positive: the
+// ankles outside the hips), from each hip-to-ankle line across the pelvis.
+double MeanStanceTiltDeg(const JointTrajectories3d& t) {
+  double sum = 0;
+  for (size_t f = 0; f < t.num_frames(); ++f) {
+    const Eigen::Vector3d left = PelvisLeft(t, f);
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const LegJoints lj = LegOf(side);
+      const Eigen::Vector3d v = t.at(f, lj.ankle) - t.at(f, lj.hip);
+      sum += std::atan2((side == Side::kLeft ? 1.0 : -1.0) * v.dot(left), -v.y());
+    }
+  }
+  return RadToDeg(sum / (2.0 * static_cast<double>(t.num_frames())));
+}
+
+// A turning walk stands wider than the tilt prior's mean (-3 degrees, from
+// the straight walks): this one's legs average 2 degrees outwards. The
+// walk's own stance, one angle found over the whole walk, brings the fit's
+// nearer than the prior's mean alone does, and the joints with it.
+TEST(RobustSolver, TheWalksOwnStanceIsFound) {
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_2_walk-turn-right_exhausted_001.bvh");
+  const Scene s = MakeScene("bandai_2_walk-turn-right_exhausted_001.bvh", 1.0, 90.0);
+  const double truth_deg = MeanStanceTiltDeg(s.truth);
+  double error_deg[2], mpjpe_mm[2];
+  for (int with : {0, 1}) {
+    LegReconstructorOptions o;
+    if (!with) o.walk_stance_deg = 0;
+    ReconstructionReport report;
+    auto est = SolveKnown(s, &report, o);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    error_deg[with] = std::abs(MeanStanceTiltDeg(*est) - truth_deg);
+    auto e = Evaluate(s.truth, *est);
+    ASSERT_TRUE(e.ok());
+    mpjpe_mm[with] = e->overall.mpjpe_mm;
+  }
+  EXPECT_GT(truth_deg, 1.0);
+  EXPECT_LT(error_deg[1], error_deg[0] - 0.5) << error_deg[0] << " deg off without, " << error_deg[1] << " with";
+  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+}
+
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0.05, 0.02);
   ReconstructionReport report;
