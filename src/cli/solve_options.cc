@@ -168,6 +168,10 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-joint-accel", a->options.joint_accel_rad_s2, "Joint angular acceleration, rad/s^2, 1 sigma")
       ->capture_default_str()->group(adv);
+  sub->add_option("--prior-pelvis-accel", a->options.pelvis_accel_rad_s2,
+                  "Pelvis yaw and roll angular acceleration, rad/s^2, 1 sigma")
+      ->capture_default_str()
+      ->group(adv);
   sub->add_option("--prior-floor-m", a->options.floor_sigma_m, "Stance ankle height spread, m, 1 sigma")
       ->capture_default_str()->group(adv);
   sub->add_option(

@@ -888,9 +888,14 @@ void RobustSolver::AddSmoothness(const Build& b) const {
   const double inv_mid =
       1.0 / (o_.hip_accel_m_s2 * dt * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / kLegPerUnitM));
   const double inv_ang = 1.0 / (o_.joint_accel_rad_s2 * dt * dt);
+  // The pelvis's yaw and roll: held smooth from stage 1 on; stage 0, which
+  // finds the gross pose and compares the facings, lets it turn as freely as
+  // the joints (held from the start, walks towards the camera and a 120 fps
+  // loop fitted worse: docs/benchmarks.md, "The pelvis's turn held smooth").
+  const double inv_pelvis = b.stage > 0 ? 1.0 / (o_.pelvis_accel_rad_s2 * dt * dt) : inv_ang;
   for (int f = 1; f + 1 < n_; ++f) {
     problem.AddResidualBlock(new model::SecondDifferenceCost<kM>(
-                                 model::SecondDifference<kM>{{inv_mid, inv_mid, inv_mid, inv_ang, inv_ang}}),
+                                 model::SecondDifference<kM>{{inv_mid, inv_mid, inv_mid, inv_pelvis, inv_pelvis}}),
                              nullptr, s->mid[f - 1].data(), s->mid[f].data(), s->mid[f + 1].data());
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;

@@ -72,6 +72,13 @@ struct LegReconstructorOptions {
   double pelvis_roll_deg = 10.0;
   double hip_accel_m_s2 = 3.0;       // Smoothness of the mid-hip path (1 sigma of acceleration).
   double joint_accel_rad_s2 = 60.0;  // Smoothness of the joint angles (1 sigma of angular acceleration).
+  // Smoothness of the pelvis's yaw and roll (1 sigma of angular
+  // acceleration). Held as loosely as the legs' joints (60), the pelvis's
+  // yaw took up the hips' pixel noise frame by frame, and the pelvis widened
+  // to make that cheap (by 15-30 mm at 1 px, 30-45 at 2 px, side on); the
+  // mocap pelvises here turn at 3-30 rad/s^2 RMS. From the solve's second
+  // stage on (docs/benchmarks.md, "The pelvis's turn held smooth").
+  double pelvis_accel_rad_s2 = 5.0;
   double floor_sigma_m = 0.02;       // How closely the stance ankle keeps its height (extrinsics known).
   // ... and below that height, with known limb lengths (0: as above; with
   // the scale from the floor it moved the scale). The lower ankle's height sits on

@@ -415,6 +415,29 @@ TEST(RobustSolver, TheWalksOwnStanceIsFound) {
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
 
+// Seen side on, the two hips nearly overlap: a pelvis free to turn frame by
+// frame takes up their pixel noise as yaw, and widens to make that cheap.
+// Its turn held smooth (5 rad/s^2, 1 sigma, where the joints' is 60), the
+// width stays nearer the skeleton's (2 px: 23 -> 16 mm off) and the joints no worse.
+TEST(RobustSolver, ThePelvissTurnHeldSmoothKeepsItsWidth) {
+  const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 2.0, 90.0);
+  const double truth_m = (s.truth.at(0, Joint::kLHip) - s.truth.at(0, Joint::kRHip)).norm();
+  double error_m[2], mpjpe_mm[2];
+  for (int with : {0, 1}) {
+    LegReconstructorOptions o;
+    if (!with) o.pelvis_accel_rad_s2 = o.joint_accel_rad_s2;
+    ReconstructionReport report;
+    auto est = SolveKnown(s, &report, o);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    error_m[with] = std::abs((est->at(0, Joint::kLHip) - est->at(0, Joint::kRHip)).norm() - truth_m);
+    auto e = Evaluate(s.truth, *est);
+    ASSERT_TRUE(e.ok());
+    mpjpe_mm[with] = e->overall.mpjpe_mm;
+  }
+  EXPECT_LT(error_m[1], error_m[0] - 0.005) << error_m[0] << " m off without, " << error_m[1] << " with";
+  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+}
+
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0.05, 0.02);
   ReconstructionReport report;
