@@ -152,6 +152,11 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
                   "--prior-tilt-mean-deg, 1 sigma (0: held at that mean)")
       ->capture_default_str()
       ->group(adv);
+  sub->add_option("--prior-stance-tilt-deg", a->options.stance_tilt_deg,
+                  "In single support the stance leg's tilt further in than the swing leg's, degrees (the hip over the "
+                  "foot; 0 off)")
+      ->capture_default_str()
+      ->group(adv);
   sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg,
                   "Leg plane turn from the heading plus the leg's splay, each window, 1 sigma")
       ->capture_default_str()->group(adv);

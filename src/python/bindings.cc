@@ -217,6 +217,7 @@ void SetOption(cli::SolveArgs* a, const std::string& key, const py::handle& v) {
       {"prior_tilt_mean_deg", &o.tilt_mean_deg},
       {"prior_stance_width_deg", &o.stance_width_deg},
       {"prior_walk_stance_deg", &o.walk_stance_deg},
+      {"prior_stance_tilt_deg", &o.stance_tilt_deg},
       {"prior_leg_yaw_deg", &o.leg_yaw_deg},
       {"prior_splay_deg", &o.splay_deg},
       {"prior_pelvis_yaw_deg", &o.pelvis_yaw_deg},

@@ -40,6 +40,7 @@ Status LegReconstructorOptions::Validate() const {
   for (const auto& [flag, v] : sigmas) {
     if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(std::string(flag) + ": must be a number > 0");
   }
+  if (!(std::abs(stance_tilt_deg) <= 30)) return InvalidArgument("--prior-stance-tilt-deg: must be between -30 and 30");
   if (!(walk_stance_deg >= 0) || !std::isfinite(walk_stance_deg)) {
     return InvalidArgument("--prior-walk-stance-deg: must be a number >= 0 (0 = held at --prior-tilt-mean-deg)");
   }

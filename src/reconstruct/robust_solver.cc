@@ -222,7 +222,8 @@ class RobustSolver {
   // least 2 s): walking in place, on a treadmill.
   bool InPlace(const State& s) const;
   // Each window's lean into its turn, atan(speed x turn rate / g), from the
-  // mid-hip's path half a second either side of the window's centre.
+  // mid-hip's path half a second either side of the window's centre, and
+  // the legs parting over a stance foot (--prior-stance-tilt-deg).
   std::vector<double> Leans(const State& s) const;
   // Stage 0: the gross pose with the feet left out and stiff priors; stage 1: everything.
   double BuildAndSolve(State* s, ReconstructionReport* report, int stage, int max_iterations = 0);
@@ -810,6 +811,24 @@ std::vector<double> RobustSolver::Leans(const State& s) const {
     const double turn = std::remainder(std::atan2(x2, z2) - std::atan2(x1, z1), 2 * M_PI) / seconds;
     const double speed = 0.5 * (d1 + d2) / seconds;
     lean[k] = std::clamp(std::atan(speed * turn / kGravity), -kMaxLeanRad, kMaxLeanRad);
+  }
+  // In single support the stance leg tilts further in than the swing leg
+  // (the hip over the foot): each window's legs part by that, in proportion
+  // to how much more of the window the left leg stands alone than the right
+  // (the windows' interpolation weights; the previous stage's stance).
+  const double half_rad = 0.5 * DegToRad(o_.stance_tilt_deg);
+  if (half_rad != 0.0 && static_cast<int>(s.stance[0].size()) == n_ && static_cast<int>(s.stance[1].size()) == n_) {
+    for (int k = 0; k < win_.count; ++k) {
+      const int c = k * win_.step;
+      double sum = 0, weights = 0;
+      for (int f = std::max(0, c - win_.step + 1); f < std::min(n_, c + win_.step); ++f) {
+        const double w = 1.0 - std::abs(f - c) / static_cast<double>(win_.step);
+        const bool left = s.stance[0][f] && !s.stance[1][f], right = s.stance[1][f] && !s.stance[0][f];
+        sum += w * ((left ? 1.0 : 0.0) - (right ? 1.0 : 0.0));
+        weights += w;
+      }
+      if (weights > 0) lean[k] += half_rad * sum / weights;
+    }
   }
   return lean;
 }

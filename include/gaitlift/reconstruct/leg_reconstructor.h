@@ -56,6 +56,14 @@ struct LegReconstructorOptions {
   // the turning walks here stand 0-4 deg outwards, the straight ones 1-3
   // inwards (docs/benchmarks.md, "The walk's own stance").
   double walk_stance_deg = 1.0;
+  // In single support the stance leg tilts further in than the swing leg
+  // (the hip over the foot, the swing leg hanging out): by 3.3-7.5 deg in
+  // the mocap walks here, 5.3 on average over the tune clips. The two legs'
+  // tilt priors part by this much, weighted by how much of each window one
+  // leg stands alone (0 = off). Side on it is the pelvis's sway along the
+  // view ray, which the images do not show (docs/benchmarks.md, "The stance
+  // leg's tilt").
+  double stance_tilt_deg = 5.3;
   double leg_yaw_deg = 5.0;         // Prior on a leg plane's turn from the pelvis heading plus the leg's splay (1 sigma).
   // Prior on each leg's splay, its plane's mean turn outwards from the
   // pelvis heading over the sequence (1 sigma; 0 = no splay). Real legs

@@ -438,6 +438,42 @@ TEST(RobustSolver, ThePelvissTurnHeldSmoothKeepsItsWidth) {
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
 
+// The mid-hip's error across the pelvis (metres, RMS over the frames): seen
+// side on, that is along the view rays.
+double MidHipLateralRmsM(const JointTrajectories3d& truth, const JointTrajectories3d& est) {
+  double sum2 = 0;
+  for (size_t f = 0; f < est.num_frames(); ++f) {
+    const Eigen::Vector3d t = 0.5 * (truth.at(f, Joint::kLHip) + truth.at(f, Joint::kRHip));
+    const Eigen::Vector3d e = 0.5 * (est.at(f, Joint::kLHip) + est.at(f, Joint::kRHip));
+    sum2 += std::pow((e - t).dot(PelvisLeft(truth, f)), 2);
+  }
+  return std::sqrt(sum2 / static_cast<double>(est.num_frames()));
+}
+
+// Seen side on, the pelvis's sway over the stance foot runs along the view
+// rays and the images do not show it; the legs' tilts parting over a
+// stance foot (the stance leg further in) bring it, and the mid-hip's error
+// across the pelvis falls (the straight Bandai walk: 24.0 -> 21.9 mm RMS,
+// MPJPE 18.0 -> 17.2).
+TEST(RobustSolver, TheStanceLegsTiltBringsThePelvissSway) {
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_1_walk_normal_001.bvh");
+  const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
+  double lateral_mm[2], mpjpe_mm[2];
+  for (int with : {0, 1}) {
+    LegReconstructorOptions o;
+    if (!with) o.stance_tilt_deg = 0;
+    ReconstructionReport report;
+    auto est = SolveKnown(s, &report, o);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    lateral_mm[with] = 1000 * MidHipLateralRmsM(s.truth, *est);
+    auto e = Evaluate(s.truth, *est);
+    ASSERT_TRUE(e.ok());
+    mpjpe_mm[with] = e->overall.mpjpe_mm;
+  }
+  EXPECT_LT(lateral_mm[1], lateral_mm[0] - 1.0) << lateral_mm[0] << " mm without, " << lateral_mm[1] << " with";
+  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+}
+
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0.05, 0.02);
   ReconstructionReport report;
