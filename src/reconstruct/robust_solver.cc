@@ -1184,7 +1184,7 @@ void RobustSolver::AddStanceWidth(const Build& b) const {
     for (int k = 0; k < win_.count; ++k) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::StanceWidth, 1, kW, kG>(
                                    new model::StanceWidth{tilt_mean, std::sqrt(extra)}),
-                               width_loss, s->win[k].data(), b.s->glob.data());
+                               width_loss, s->win[k].data(), s->glob.data());
     }
   }
   // The walk's own stance: the tilt priors centre on the population's mean
@@ -1196,7 +1196,7 @@ void RobustSolver::AddStanceWidth(const Build& b) const {
   if (WalkStanceFree(b.stage)) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::GlobalPrior, 1, kG>(new model::GlobalPrior{
                                  model::kStanceTilt, 0.0, OnceWeight() / DegToRad(o_.walk_stance_deg)}),
-                             nullptr, b.s->glob.data());
+                             nullptr, s->glob.data());
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -345,6 +346,25 @@ TEST(RobustSolver, NearlyHeadOnTheFootPriorKeepsTheLegsInPlace) {
   EXPECT_GT(mpjpe_mm[0] - mpjpe_mm[1], 2.0) << mpjpe_mm[0] << " without the prior, " << mpjpe_mm[1] << " with it";
 }
 
+// Solves the scene twice: [0] with `off` applied to the default options (a
+// prior turned off), [1] with the defaults; each fit's `measure` and MPJPE.
+// Call through ASSERT_NO_FATAL_FAILURE.
+void SolveWithoutAndWith(const Scene& s, const std::function<void(LegReconstructorOptions*)>& off,
+                         const std::function<double(const JointTrajectories3d&)>& measure, double (&measured)[2],
+                         double (&mpjpe_mm)[2]) {
+  for (int with : {0, 1}) {
+    LegReconstructorOptions o;
+    if (!with) off(&o);
+    ReconstructionReport report;
+    auto est = SolveKnown(s, &report, o);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    measured[with] = measure(*est);
+    auto e = Evaluate(s.truth, *est);
+    ASSERT_TRUE(e.ok());
+    mpjpe_mm[with] = e->overall.mpjpe_mm;
+  }
+}
+
 // The ankles' separation along the pelvis's left axis (the step width), metres.
 double StepWidth(const JointTrajectories3d& t, size_t f) {
   return (t.at(f, Joint::kLAnkle) - t.at(f, Joint::kRAnkle)).dot(PelvisLeft(t, f));
@@ -358,19 +378,14 @@ TEST(RobustSolver, TheStanceWidthPriorKeepsTheStepWidth) {
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_1_walk_normal_001.bvh");
   const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
   double width_rms_mm[2], mpjpe_mm[2];
-  for (int with : {0, 1}) {
-    LegReconstructorOptions o;
-    if (!with) o.stance_width_deg = 10;  // Looser than the legs' own tilt priors: adds nothing.
-    ReconstructionReport report;
-    auto est = SolveKnown(s, &report, o);
-    ASSERT_TRUE(est.ok()) << est.status().message();
+  const auto width_rms = [&](const JointTrajectories3d& est) {
     double sum2 = 0;
-    for (size_t f = 0; f < est->num_frames(); ++f) sum2 += std::pow(StepWidth(*est, f) - StepWidth(s.truth, f), 2);
-    width_rms_mm[with] = 1000 * std::sqrt(sum2 / static_cast<double>(est->num_frames()));
-    auto e = Evaluate(s.truth, *est);
-    ASSERT_TRUE(e.ok());
-    mpjpe_mm[with] = e->overall.mpjpe_mm;
-  }
+    for (size_t f = 0; f < est.num_frames(); ++f) sum2 += std::pow(StepWidth(est, f) - StepWidth(s.truth, f), 2);
+    return 1000 * std::sqrt(sum2 / static_cast<double>(est.num_frames()));
+  };
+  // Looser than the legs' own tilt priors: adds nothing.
+  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
+      s, [](LegReconstructorOptions* o) { o->stance_width_deg = 10; }, width_rms, width_rms_mm, mpjpe_mm));
   EXPECT_GT(width_rms_mm[0] - width_rms_mm[1], 2.5) << width_rms_mm[0] << " mm without, " << width_rms_mm[1] << " with";
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 0.2) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
@@ -399,17 +414,10 @@ TEST(RobustSolver, TheWalksOwnStanceIsFound) {
   const Scene s = MakeScene("bandai_2_walk-turn-right_exhausted_001.bvh", 1.0, 90.0);
   const double truth_deg = MeanStanceTiltDeg(s.truth);
   double error_deg[2], mpjpe_mm[2];
-  for (int with : {0, 1}) {
-    LegReconstructorOptions o;
-    if (!with) o.walk_stance_deg = 0;
-    ReconstructionReport report;
-    auto est = SolveKnown(s, &report, o);
-    ASSERT_TRUE(est.ok()) << est.status().message();
-    error_deg[with] = std::abs(MeanStanceTiltDeg(*est) - truth_deg);
-    auto e = Evaluate(s.truth, *est);
-    ASSERT_TRUE(e.ok());
-    mpjpe_mm[with] = e->overall.mpjpe_mm;
-  }
+  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
+      s, [](LegReconstructorOptions* o) { o->walk_stance_deg = 0; },
+      [&](const JointTrajectories3d& est) { return std::abs(MeanStanceTiltDeg(est) - truth_deg); }, error_deg,
+      mpjpe_mm));
   EXPECT_GT(truth_deg, 1.0);
   EXPECT_LT(error_deg[1], error_deg[0] - 0.5) << error_deg[0] << " deg off without, " << error_deg[1] << " with";
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
@@ -423,17 +431,12 @@ TEST(RobustSolver, ThePelvissTurnHeldSmoothKeepsItsWidth) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 2.0, 90.0);
   const double truth_m = (s.truth.at(0, Joint::kLHip) - s.truth.at(0, Joint::kRHip)).norm();
   double error_m[2], mpjpe_mm[2];
-  for (int with : {0, 1}) {
-    LegReconstructorOptions o;
-    if (!with) o.pelvis_accel_rad_s2 = o.joint_accel_rad_s2;
-    ReconstructionReport report;
-    auto est = SolveKnown(s, &report, o);
-    ASSERT_TRUE(est.ok()) << est.status().message();
-    error_m[with] = std::abs((est->at(0, Joint::kLHip) - est->at(0, Joint::kRHip)).norm() - truth_m);
-    auto e = Evaluate(s.truth, *est);
-    ASSERT_TRUE(e.ok());
-    mpjpe_mm[with] = e->overall.mpjpe_mm;
-  }
+  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
+      s, [](LegReconstructorOptions* o) { o->pelvis_accel_rad_s2 = o->joint_accel_rad_s2; },
+      [&](const JointTrajectories3d& est) {
+        return std::abs((est.at(0, Joint::kLHip) - est.at(0, Joint::kRHip)).norm() - truth_m);
+      },
+      error_m, mpjpe_mm));
   EXPECT_LT(error_m[1], error_m[0] - 0.005) << error_m[0] << " m off without, " << error_m[1] << " with";
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
@@ -459,17 +462,9 @@ TEST(RobustSolver, TheStanceLegsTiltBringsThePelvissSway) {
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_1_walk_normal_001.bvh");
   const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
   double lateral_mm[2], mpjpe_mm[2];
-  for (int with : {0, 1}) {
-    LegReconstructorOptions o;
-    if (!with) o.stance_tilt_deg = 0;
-    ReconstructionReport report;
-    auto est = SolveKnown(s, &report, o);
-    ASSERT_TRUE(est.ok()) << est.status().message();
-    lateral_mm[with] = 1000 * MidHipLateralRmsM(s.truth, *est);
-    auto e = Evaluate(s.truth, *est);
-    ASSERT_TRUE(e.ok());
-    mpjpe_mm[with] = e->overall.mpjpe_mm;
-  }
+  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
+      s, [](LegReconstructorOptions* o) { o->stance_tilt_deg = 0; },
+      [&](const JointTrajectories3d& est) { return 1000 * MidHipLateralRmsM(s.truth, est); }, lateral_mm, mpjpe_mm));
   EXPECT_LT(lateral_mm[1], lateral_mm[0] - 1.0) << lateral_mm[0] << " mm without, " << lateral_mm[1] << " with";
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
