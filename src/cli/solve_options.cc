@@ -171,6 +171,11 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-hip-accel", a->options.hip_accel_m_s2, "Mid-hip acceleration, m/s^2, 1 sigma")
       ->capture_default_str()->group(adv);
+  sub->add_option("--prior-pendulum", a->options.pendulum_legs,
+                  "The mid-hip swings as an inverted pendulum this many leg lengths high over the stance ankles "
+                  "(its acceleration's centre for --prior-hip-accel; 0 off: about zero)")
+      ->capture_default_str()
+      ->group(adv);
   sub->add_option("--prior-joint-accel", a->options.joint_accel_rad_s2, "Joint angular acceleration, rad/s^2, 1 sigma")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-pelvis-accel", a->options.pelvis_accel_rad_s2,

@@ -224,6 +224,7 @@ void SetOption(cli::SolveArgs* a, const std::string& key, const py::handle& v) {
       {"prior_travel_deg", &o.travel_heading_deg},
       {"prior_pelvis_roll_deg", &o.pelvis_roll_deg},
       {"prior_hip_accel", &o.hip_accel_m_s2},
+      {"prior_pendulum", &o.pendulum_legs},
       {"prior_joint_accel", &o.joint_accel_rad_s2},
       {"prior_pelvis_accel", &o.pelvis_accel_rad_s2},
       {"prior_floor_m", &o.floor_sigma_m},

@@ -44,6 +44,9 @@ Status LegReconstructorOptions::Validate() const {
   if (!(walk_stance_deg >= 0) || !std::isfinite(walk_stance_deg)) {
     return InvalidArgument("--prior-walk-stance-deg: must be a number >= 0 (0 = held at --prior-tilt-mean-deg)");
   }
+  if (!(pendulum_legs == 0 || (pendulum_legs >= 0.5 && pendulum_legs <= 2))) {
+    return InvalidArgument("--prior-pendulum: must be 0 (off) or between 0.5 and 2 leg lengths");
+  }
   if (!(floor_below_sigma_m >= 0) || !std::isfinite(floor_below_sigma_m)) {
     return InvalidArgument("--prior-floor-below-m: must be a number >= 0 (0 = as --prior-floor-m)");
   }

@@ -912,10 +912,29 @@ void RobustSolver::AddSmoothness(const Build& b) const {
   // the joints (held from the start, walks towards the camera and a 120 fps
   // loop fitted worse: docs/benchmarks.md, "The pelvis's turn held smooth").
   const double inv_pelvis = b.stage > 0 ? 1.0 / (o_.pelvis_accel_rad_s2 * dt * dt) : inv_ang;
+  // From stage 1 on the mid-hip's horizontal acceleration is held about an
+  // inverted pendulum's over the previous stage's stance ankles (HipPendulum)
+  // in every frame, standing or not (a frame with neither ankle standing
+  // keeps a plain second difference), so the problem's structure does not
+  // follow the stance labels. Stage 0 has no stance yet.
+  const bool pendulum = o_.pendulum_legs > 0 && b.stage > 0 && in_.legs[0] && in_.legs[1] &&
+                        static_cast<int>(s->stance[0].size()) == n_ && static_cast<int>(s->stance[1].size()) == n_;
+  const double metres = known_lengths_ || floor_scale_ ? 1.0 : kLegPerUnitM;
+  const double k_dt2 = kGravity / (o_.pendulum_legs * s->glob[model::kScale] * metres) * dt * dt;
+  const double inv_horizontal = pendulum ? 0.0 : inv_mid;
   for (int f = 1; f + 1 < n_; ++f) {
-    problem.AddResidualBlock(new model::SecondDifferenceCost<kM>(
-                                 model::SecondDifference<kM>{{inv_mid, inv_mid, inv_mid, inv_pelvis, inv_pelvis}}),
+    problem.AddResidualBlock(new model::SecondDifferenceCost<kM>(model::SecondDifference<kM>{
+                                 {inv_horizontal, inv_mid, inv_horizontal, inv_pelvis, inv_pelvis}}),
                              nullptr, s->mid[f - 1].data(), s->mid[f].data(), s->mid[f + 1].data());
+    if (pendulum) {
+      const int standing = s->stance[0][f] + s->stance[1][f];
+      const double share[2] = {standing > 0 ? s->stance[0][f] / static_cast<double>(standing) : 0.0,
+                               standing > 0 ? s->stance[1][f] / static_cast<double>(standing) : 0.0};
+      problem.AddResidualBlock(
+          new model::HipPendulumCost(model::HipPendulum{{share[0], share[1]}, win_.Weight(f), k_dt2, inv_mid}), nullptr,
+          s->mid[f - 1].data(), s->mid[f].data(), s->mid[f + 1].data(), s->leg[0][f].data(), s->leg[1][f].data(),
+          s->win[win_.Index(f)].data(), s->win[win_.Next(f)].data(), s->glob.data());
+    }
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
       problem.AddResidualBlock(new model::SecondDifferenceCost<2>(model::SecondDifference<2>{{inv_ang, inv_ang}}),

@@ -162,7 +162,8 @@ class Synth(CliTestCase):
                             ("--prior-thigh-sum-deg", "-5"), ("--prior-foot-deg", "-1"),
                             ("--prior-stance-width-deg", "0"), ("--prior-floor-below-m", "-0.01"),
                             ("--prior-walk-stance-deg", "-1"), ("--prior-pelvis-accel", "0"),
-                            ("--prior-stance-tilt-deg", "45")):
+                            ("--prior-stance-tilt-deg", "45"), ("--prior-pendulum", "0.2"),
+                            ("--prior-pendulum", "nan")):
             self.assertBadInput(["reconstruct", good, "--camera", "paper", "-o", out, flag, value], [flag], [out])
 
 

@@ -79,6 +79,13 @@ struct LegReconstructorOptions {
   // dropouts and mistracks lower too.
   double pelvis_roll_deg = 10.0;
   double hip_accel_m_s2 = 3.0;       // Smoothness of the mid-hip path (1 sigma of acceleration).
+  // From the solve's second stage on, the mid-hip's horizontal acceleration
+  // is held about an inverted pendulum's over the stance ankles, g / h times
+  // its offset from them, h this many leg lengths (0 = about zero). The
+  // walks here carry the mid-hip 0.91-0.98 leg lengths above the stance
+  // ankle; the pendulum follows their sway (docs/benchmarks.md, "The mid-hip
+  // as an inverted pendulum").
+  double pendulum_legs = 0.95;
   double joint_accel_rad_s2 = 60.0;  // Smoothness of the joint angles (1 sigma of angular acceleration).
   // Smoothness of the pelvis's yaw and roll (1 sigma of angular
   // acceleration). Held as loosely as the legs' joints (60), the pelvis's

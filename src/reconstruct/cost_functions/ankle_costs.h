@@ -1,4 +1,4 @@
-// The ankle costs (AnkleSlip, FloorCost of leg_model.h) with Jacobians by
+// The ankle costs (AnkleSlip, FloorCost and HipPendulum of leg_model.h) with Jacobians by
 // hand: the leg chain's derivatives (leg_chain.h) mapped to the blocks.
 //
 // An ankle depends on the two heading windows only through three
@@ -171,6 +171,107 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
 
  private:
   FloorCost floor_;
+};
+
+// The mid-hip as an inverted pendulum over the stance ankles (HipPendulum).
+// The offset from an ankle to the mid-hip does not depend on where the
+// mid-hip is, only on the pelvis's turn and the leg's angles.
+class HipPendulumCost final
+    : public ceres::SizedCostFunction<2, kNumMid, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals>,
+      public DependsOnEntries {
+ public:
+  explicit HipPendulumCost(const HipPendulum& pendulum) : pendulum_(pendulum) {}
+
+  uint32_t UsedEntries(int block) const override {
+    constexpr uint32_t kHorizontal = Bit(0) | Bit(2);
+    constexpr uint32_t kUsed[8] = {kHorizontal,
+                                   All(kNumMid),
+                                   kHorizontal,
+                                   All(2),
+                                   All(2),
+                                   LegWindowEntries(0) | LegWindowEntries(1),
+                                   LegWindowEntries(0) | LegWindowEntries(1),
+                                   kLegGlobals};
+    return kUsed[block];
+  }
+
+  bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
+    if (jacobians == nullptr) return pendulum_(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], residuals);
+    const double w = pendulum_.w, inv = pendulum_.inv_sigma;
+    constexpr int kAxes[2] = {0, 2};
+    std::array<AnkleChain, 2> a;
+    for (int side = 0; side < 2; ++side) {
+      if (pendulum_.share[side] != 0.0) a[side].Compute(p[1], p[3 + side], p[5], p[6], w, p[7], side);
+    }
+    // k_dt2 * share: the weight of each leg's offset.
+    const double k[2] = {pendulum_.k_dt2 * pendulum_.share[0], pendulum_.k_dt2 * pendulum_.share[1]};
+    for (int row = 0; row < 2; ++row) {
+      const int axis = kAxes[row];
+      double offset = 0.0;
+      for (int side = 0; side < 2; ++side) {
+        if (k[side] != 0.0) offset += k[side] * (p[1][axis] - a[side].ankle()[axis]);
+      }
+      residuals[row] = (p[0][axis] - 2.0 * p[1][axis] + p[2][axis] - offset) * inv;
+    }
+    for (int f : {0, 2}) {
+      if (double* j = jacobians[f]) {
+        for (int row = 0; row < 2; ++row) {
+          for (int c = 0; c < kNumMid; ++c) j[row * kNumMid + c] = c == kAxes[row] ? inv : 0.0;
+        }
+      }
+    }
+    // d residual / d x = inv * sum of k * d ankle / d x, less the mid-hip's own terms.
+    if (double* j = jacobians[1]) {
+      for (int row = 0; row < 2; ++row) {
+        for (int c = 0; c < kNumMid; ++c) {
+          double sum = 0.0;
+          for (int side = 0; side < 2; ++side) {
+            if (k[side] != 0.0) sum += k[side] * (a[side].D(kAxes[row], c) - (c == kAxes[row] ? 1.0 : 0.0));
+          }
+          j[row * kNumMid + c] = inv * ((c == kAxes[row] ? -2.0 : 0.0) + sum);
+        }
+      }
+    }
+    for (int side = 0; side < 2; ++side) {
+      if (double* j = jacobians[3 + side]) {
+        for (int row = 0; row < 2; ++row) {
+          for (int c = 0; c < 2; ++c) {
+            j[row * 2 + c] =
+                k[side] != 0.0 ? inv * k[side] * a[side].D(kAxes[row], AnkleChain::Chain::kAlpha + c) : 0.0;
+          }
+        }
+      }
+    }
+    for (int b = 0; b < 2; ++b) {
+      double* j = jacobians[5 + b];
+      if (j == nullptr) continue;
+      const double weight = b == 0 ? 1.0 - w : w;
+      for (int row = 0; row < 2; ++row) {
+        for (int c = 0; c < kNumWindow; ++c) {
+          double sum = 0.0;
+          for (int side = 0; side < 2; ++side) {
+            if (k[side] != 0.0) sum += k[side] * a[side].DWindow(kAxes[row], c, weight, side);
+          }
+          j[row * kNumWindow + c] = inv * sum;
+        }
+      }
+    }
+    if (double* j = jacobians[7]) {
+      for (int row = 0; row < 2; ++row) {
+        for (int g = 0; g < kNumGlobals; ++g) {
+          double sum = 0.0;
+          for (int side = 0; side < 2; ++side) {
+            if (k[side] != 0.0) sum += k[side] * a[side].DGlobal(kAxes[row], g);
+          }
+          j[row * kNumGlobals + g] = inv * sum;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  HipPendulum pendulum_;
 };
 
 }  // namespace gaitlift::reconstruct::model

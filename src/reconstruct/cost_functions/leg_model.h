@@ -460,6 +460,35 @@ struct AnkleSlip {
   }
 };
 
+// The mid-hip swings as an inverted pendulum over the stance ankles: its
+// horizontal acceleration is g / h times its offset from them (h the
+// pendulum's height), in the units of the second difference:
+// (m0 - 2 m1 + m2) - k_dt2 * sum over legs of share * (m1 - ankle). The
+// shares are each leg's part of the support (1 in single support, 1/2 in
+// double; both 0 leaves a plain second difference of the horizontal mid-hip).
+struct HipPendulum {
+  std::array<double, 2> share;
+  double w;      // The frame's window interpolation weight.
+  double k_dt2;  // g / h * dt^2.
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* mid0, const T* mid1, const T* mid2, const T* leg_left, const T* leg_right, const T* wa,
+                  const T* wb, const T* glob, T* r) const {
+    const T* legs[2] = {leg_left, leg_right};
+    T offset[2] = {T(0), T(0)};  // Horizontal x, z.
+    for (int side = 0; side < 2; ++side) {
+      if (share[side] == 0.0) continue;
+      const Frame<T> fr = LegFrame(mid1, wa, wb, w, side);
+      const Vec3<T> ankle = Ankle(Knee(Hip(mid1, fr, glob, side), fr, legs[side], glob), fr, legs[side], glob);
+      offset[0] += share[side] * (mid1[0] - ankle[0]);
+      offset[1] += share[side] * (mid1[2] - ankle[2]);
+    }
+    r[0] = (mid0[0] - 2.0 * mid1[0] + mid2[0] - k_dt2 * offset[0]) * inv_sigma;
+    r[1] = (mid0[2] - 2.0 * mid1[2] + mid2[2] - k_dt2 * offset[1]) * inv_sigma;
+    return true;
+  }
+};
+
 // Prior on the ground's velocity (zero: walking over ground).
 struct BeltPrior {
   double inv_sigma;

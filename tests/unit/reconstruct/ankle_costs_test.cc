@@ -90,6 +90,27 @@ TEST(AnkleCosts, AnkleFloorMatchesAutodiffWhicheverLegIsLowerAboveOrBelowTheLeve
   EXPECT_GT(above, 0);
 }
 
+TEST(AnkleCosts, HipPendulumMatchesAutodiffInSingleAndDoubleSupportAndWithout) {
+  for (const std::array<double, 2> share : {std::array<double, 2>{1.0, 0.0}, std::array<double, 2>{0.0, 1.0},
+                                            std::array<double, 2>{0.5, 0.5}, std::array<double, 2>{0.0, 0.0}}) {
+    for (unsigned seed : {1u, 2u}) {
+      std::mt19937 rng(seed);
+      const HipPendulum pendulum{share, 0.3, 0.012, 40.0};
+      Params x{{Mid(rng), Mid(rng), Mid(rng), Leg(rng), Leg(rng), Window(rng), Window(rng), kGlobals}};
+      ceres::AutoDiffCostFunction<HipPendulum, 2, kNumMid, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals>
+          reference(new HipPendulum(pendulum));
+      HipPendulumCost narrow(pendulum);
+      ExpectSameAsReference(reference, narrow, x.pointers());
+      // Neither foot standing: a plain second difference of the horizontal mid-hip.
+      if (share[0] + share[1] > 0) continue;
+      double r[2];
+      ASSERT_TRUE(narrow.Evaluate(x.pointers().data(), r, nullptr));
+      EXPECT_NEAR(r[0], 40.0 * (x.blocks[0][0] - 2 * x.blocks[1][0] + x.blocks[2][0]), 1e-12);
+      EXPECT_NEAR(r[1], 40.0 * (x.blocks[0][2] - 2 * x.blocks[1][2] + x.blocks[2][2]), 1e-12);
+    }
+  }
+}
+
 TEST(LinearCosts, SecondDifferenceAndEqualMatchAutodiff) {
   std::mt19937 rng(4);
   const SecondDifference<kNumMid> d{{3.0, 3.0, 3.0, 0.5, 0.25}};

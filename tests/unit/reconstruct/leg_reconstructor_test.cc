@@ -469,6 +469,22 @@ TEST(RobustSolver, TheStanceLegsTiltBringsThePelvissSway) {
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
 
+// The mid-hip swings over the stance foot as an inverted pendulum: its
+// acceleration away from the foot is g / h times its offset. Held about that
+// rather than about zero, the fit's sway follows the truth's along the view
+// rays (side on, the masculine turn to the right: the mid-hip's error across the
+// pelvis 28.0 -> 25.5 mm RMS, MPJPE 30.4 -> 29.7).
+TEST(RobustSolver, TheMidHipSwingsAsAPendulumOverTheStanceFoot) {
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_2_walk-turn-right_masculine_001.bvh");
+  const Scene s = MakeScene("bandai_2_walk-turn-right_masculine_001.bvh", 1.0, 90.0);
+  double lateral_mm[2], mpjpe_mm[2];
+  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
+      s, [](LegReconstructorOptions* o) { o->pendulum_legs = 0; },
+      [&](const JointTrajectories3d& est) { return 1000 * MidHipLateralRmsM(s.truth, est); }, lateral_mm, mpjpe_mm));
+  EXPECT_LT(lateral_mm[1], lateral_mm[0] - 1.0) << lateral_mm[0] << " mm without, " << lateral_mm[1] << " with";
+  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+}
+
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0.05, 0.02);
   ReconstructionReport report;
