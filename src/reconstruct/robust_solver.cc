@@ -244,6 +244,12 @@ class RobustSolver {
   void AddSmoothness(const Build& b) const;
   // a foot seen edge-on near its median angle to the shank,
   void AddFootToShank(const Build& b) const;
+  // [toe, heel][swing, stance]: the foot's median angle to the shank in the
+  // frames where it is seen and the ankle swings or stands (previous stage's
+  // stance), NaN with fewer than 10: where the foot is not seen it keeps near
+  // its phase's (a foot standing flat, swinging pointed).
+  using FootAngles = std::array<std::array<double, 2>, 2>;
+  FootAngles UnseenFootToShank(const State& s) const;
   // stance ankles kept still,
   void AddStanceSlip(const Build& b) const;
   // legs partly seen or seen edge-on repeating their angles one gait cycle away,
@@ -950,6 +956,30 @@ void RobustSolver::AddSmoothness(const Build& b) const {
   }
 }
 
+RobustSolver::FootAngles RobustSolver::UnseenFootToShank(const State& s) const {
+  FootAngles median;
+  for (auto& m : median) m = {kNaN, kNaN};
+  for (int q = 0; q < 2; ++q) {
+    for (int standing = 0; standing < 2; ++standing) {
+      std::vector<double> v;
+      for (int side = 0; side < 2; ++side) {
+        if (!in_.legs[side] || static_cast<int>(s.stance[side].size()) != n_) continue;
+        const LegJoints lj = LegOf(static_cast<Side>(side));
+        for (int f = 0; f < n_; ++f) {
+          if (!well_seen_[side][f] || !Obs(f, q == 0 ? lj.toe : lj.heel)) continue;
+          if ((s.stance[side][f] != 0) != (standing == 1)) continue;
+          const std::array<double, 2>& leg = s.leg[side][f];
+          v.push_back(std::remainder(s.foot[side][q][f] - (leg[0] - leg[1]), 2 * M_PI));
+        }
+      }
+      if (v.size() < 10) continue;
+      std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+      median[q][standing] = v[v.size() / 2];
+    }
+  }
+  return median;
+}
+
 void RobustSolver::AddFootToShank(const Build& b) const {
   LeastSquaresProblem& problem = *b.problem;
   State* s = b.s;
@@ -957,19 +987,28 @@ void RobustSolver::AddFootToShank(const Build& b) const {
   // Seen nearly edge-on, a foot can take its mirror image about the view ray;
   // there it keeps near its median angle to the shank, weighted by the square
   // of edge-on-ness, with a Cauchy loss (a push-off is no mirror)
-  // (docs/benchmarks.md, "Solver decisions": foot to shank).
+  // (docs/benchmarks.md, "Solver decisions": foot to shank). A toe or heel
+  // not seen in a frame (out of the image, occluded) keeps at full weight
+  // near its median angle in the seen frames of its phase, standing or
+  // swinging: held by its smoothness alone it turned up or back, 0.3 m off
+  // (docs/benchmarks.md, "Feet out of view").
   if (feet && o_.foot_angle_sigma_deg > 0) {
     const double inv = 1.0 / DegToRad(o_.foot_angle_sigma_deg);
     const ceres::LossFunction* foot_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(1.0));
+    const FootAngles unseen = UnseenFootToShank(*s);
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
+      const LegJoints lj = LegOf(static_cast<Side>(side));
       for (int f = 0; f < n_; ++f) {
         const double edge_on = EdgeOnAt(*s, f, side);
-        if (edge_on <= 0) continue;
         for (int q = 0; q < 2; ++q) {
           if (std::isnan(s->foot_to_shank_rad[q])) continue;
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootToShank, 1, 2, 1>(
-                                       new model::FootToShank{s->foot_to_shank_rad[q], edge_on * edge_on * inv}),
+          const bool seen = Obs(f, q == 0 ? lj.toe : lj.heel);
+          const double weight = seen ? std::max(0.0, edge_on) * std::max(0.0, edge_on) : 1.0;
+          if (weight <= 0) continue;
+          const double phase = seen || s->stance[side].empty() ? kNaN : unseen[q][s->stance[side][f] ? 1 : 0];
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootToShank, 1, 2, 1>(new model::FootToShank{
+                                       std::isnan(phase) ? s->foot_to_shank_rad[q] : phase, weight * inv}),
                                    foot_loss, s->leg[side][f].data(), &s->foot[side][q][f]);
         }
       }

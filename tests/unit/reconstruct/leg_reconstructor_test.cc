@@ -485,6 +485,31 @@ TEST(RobustSolver, TheMidHipSwingsAsAPendulumOverTheStanceFoot) {
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
 
+// A foot out of view (here the left toe and heel hidden for a second, side
+// on) keeps near its usual angle to the shank: held by its smoothness alone
+// the toe drifted from where it was last seen (mean error over the hidden
+// frames 40 mm, 22 with the prior; the worst, 85-98, at push-off, where a
+// real foot leaves its usual angle).
+TEST(RobustSolver, AFootOutOfViewKeepsItsAngleToTheShank) {
+  Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0);
+  const size_t first = 40, last = 100;
+  ASSERT_GT(s.tracks.num_frames(), last);
+  for (size_t f = first; f < last; ++f) {
+    for (Joint j : {Joint::kLToe, Joint::kLHeel}) s.tracks.points[f][JointIndex(j)] = Observation2d{};
+  }
+  double toe_mm[2], mpjpe_mm[2];
+  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
+      s, [](LegReconstructorOptions* o) { o->foot_angle_sigma_deg = 0; },
+      [&](const JointTrajectories3d& est) {
+        double sum = 0;
+        for (size_t f = first; f < last; ++f) sum += (est.at(f, Joint::kLToe) - s.truth.at(f, Joint::kLToe)).norm();
+        return 1000 * sum / static_cast<double>(last - first);
+      },
+      toe_mm, mpjpe_mm));
+  EXPECT_LT(toe_mm[1], toe_mm[0] - 10.0) << toe_mm[0] << " mm without, " << toe_mm[1] << " with";
+  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 0.5) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+}
+
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0.05, 0.02);
   ReconstructionReport report;
