@@ -581,7 +581,10 @@ int RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
       }
       const Eigen::Vector3d ankle_model = knee_model + l2 * model::Along(fr, std::isnan(shank[f]) ? 0.0 : shank[f]);
       const Joint points[2] = {lj.toe, lj.heel};
-      for (int q = 0; q < 2; ++q) {
+      // Only where the ankle is seen: from a modelled ankle the foot's
+      // direction is a guess, and a foot mostly out of view started turned
+      // back (docs/benchmarks.md, "Feet out of view").
+      for (int q = 0; q < 2 && Obs(f, lj.ankle); ++q) {
         if (on_plane(points[q], &p)) foot[q][f] = angle(p - ankle_model);
       }
     }
@@ -642,7 +645,9 @@ void RobustSolver::InitialiseFeet(State* s) const {
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
       for (int f = 0; f < n_; ++f) {
-        if (!well_seen_[side][f] || !Obs(f, q == 0 ? lj[side].toe : lj[side].heel)) continue;
+        if (!well_seen_[side][f] || !Obs(f, lj[side].ankle) || !Obs(f, q == 0 ? lj[side].toe : lj[side].heel)) {
+          continue;
+        }
         const std::array<double, 2>& leg = s->leg[side][f];
         v.push_back(std::remainder(s->foot[side][q][f] - (leg[0] - leg[1]), 2 * M_PI));
       }
@@ -966,7 +971,7 @@ RobustSolver::FootAngles RobustSolver::UnseenFootToShank(const State& s) const {
         if (!in_.legs[side] || static_cast<int>(s.stance[side].size()) != n_) continue;
         const LegJoints lj = LegOf(static_cast<Side>(side));
         for (int f = 0; f < n_; ++f) {
-          if (!well_seen_[side][f] || !Obs(f, q == 0 ? lj.toe : lj.heel)) continue;
+          if (!well_seen_[side][f] || !Obs(f, lj.ankle) || !Obs(f, q == 0 ? lj.toe : lj.heel)) continue;
           if ((s.stance[side][f] != 0) != (standing == 1)) continue;
           const std::array<double, 2>& leg = s.leg[side][f];
           v.push_back(std::remainder(s.foot[side][q][f] - (leg[0] - leg[1]), 2 * M_PI));
