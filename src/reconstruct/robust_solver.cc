@@ -33,6 +33,13 @@ constexpr double kHeightLegSigma = 0.04;  // A leg's spread about Winter's share
 // 0.055 H: #19's loops 9.7 cm apart, the bench's walks 13-19 cm).
 constexpr double kHalfPelvisPerLeg = 0.09 / anthropometry::kLegPerHeight * 0.55;
 constexpr double kToePerLeg = 0.16;
+// The toe's and heel's image noise, relative to the joints': sqrt(2), an
+// error of their own as large again. The mocap feet here turn out of their
+// leg planes by 3-10 degrees (SD over the frames) about the one toe-out the
+// model holds, 1-2.5 cm at the toe; with the feet tracked at the joints'
+// weight the legs fitted worse than without them (docs/benchmarks.md, "Feet
+// out of view, and the feet's weight").
+constexpr double kFootPointWeight = 0.7071;
 constexpr double kHeelPerLeg = 0.08;
 // The longest inputs the priors counted once were chosen on, in frames
 // (the bench's clips: 172-270 frames, 2.9-8.3 s at 30-60 Hz;
@@ -884,7 +891,7 @@ size_t RobustSolver::AddObservations(const Build& b) const {
       const LegJoints lj = LegOf(static_cast<Side>(side));
       const Joint points[model::kNumLegPoints] = {lj.hip, lj.knee, lj.ankle, lj.toe, lj.heel};
       const bool wanted[model::kNumLegPoints] = {true, true, true, use_toe, use_heel};
-      model::LegPoints o{&cam_, win_.Weight(f), side, inv_px, cauchy_c * cauchy_c, {}, {}};
+      model::LegPoints o{&cam_, win_.Weight(f), side, inv_px, cauchy_c * cauchy_c, {}, {}, kFootPointWeight};
       int seen = 0;
       for (int k = 0; k < model::kNumLegPoints; ++k) {
         o.seen[k] = wanted[k] && Obs(f, points[k]);

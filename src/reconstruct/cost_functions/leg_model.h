@@ -173,6 +173,11 @@ struct LegPoints {
   double cauchy_c2;  // Squared Cauchy scale, in sigmas.
   std::array<double, 2 * kNumLegPoints> uv;
   std::array<bool, kNumLegPoints> seen;
+  // The toe's and heel's 1 / sigma relative to the joints' (their positions
+  // on the foot differ between skeletons and trackers, and the foot turns
+  // out of the leg plane frame by frame where the model holds it fixed).
+  double foot_weight = 1.0;
+  double InvSigma(int k) const { return k >= kPointToe ? inv_sigma * foot_weight : inv_sigma; }
 };
 
 template <bool kFeet>
@@ -186,7 +191,7 @@ struct LegObservations : LegPoints {
       r[2 * k] = r[2 * k + 1] = T(0);
       return;
     }
-    cam->Residual(p, uv[2 * k], uv[2 * k + 1], inv_sigma, r + 2 * k);
+    cam->Residual(p, uv[2 * k], uv[2 * k + 1], InvSigma(k), r + 2 * k);
     CauchyScale(cauchy_c2, r + 2 * k);
   }
 

@@ -79,7 +79,7 @@ class LegObservationCost final
         continue;
       }
       Eigen::Matrix<double, 2, 3> dr_dp;
-      ProjectRobust(*obs_.cam, chain.p[k], obs_.uv[2 * k], obs_.uv[2 * k + 1], obs_.inv_sigma, obs_.cauchy_c2,
+      ProjectRobust(*obs_.cam, chain.p[k], obs_.uv[2 * k], obs_.uv[2 * k + 1], obs_.InvSigma(k), obs_.cauchy_c2,
                     residuals + 2 * k, &dr_dp);
       Eigen::Map<Eigen::Matrix<double, 2, kDims, Eigen::RowMajor>>(v[2 * k].data()) = dr_dp * chain.d[k];
     }

@@ -23,7 +23,7 @@ void Compare(int side, unsigned seed) {
   cam.fx = cam.fy = 900;
   cam.cx = 320;
   cam.cy = 240;
-  LegPoints o{&cam, 0.3, side, 1.0, 9.0, {}, {}};
+  LegPoints o{&cam, 0.3, side, 1.0, 9.0, {}, {}, 0.6};
   for (int k = 0; k < kNumLegPoints; ++k) {
     o.seen[k] = k != 1;  // The knee unseen: its residuals are zero in both.
     o.uv[2 * k] = 320 + 40 * u(rng);

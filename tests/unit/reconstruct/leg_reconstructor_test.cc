@@ -372,8 +372,9 @@ double StepWidth(const JointTrajectories3d& t, size_t f) {
 
 // Seen side on, the step width is the depth between the feet, weakly seen;
 // holding the legs' mean tilt (the stance width) closer than each leg's own
-// tilt keeps it: on the straight Bandai walk RMS error 45.0 mm with the legs'
-// own priors alone, 40.5 with the stance-width prior, MPJPE 21.1 -> 20.6.
+// tilt keeps it: on the straight Bandai walk RMS error 37.1 mm with the legs'
+// own priors alone, 34.8 with the stance-width prior (45.0 -> 40.5 before the
+// pendulum and the feet's weight).
 TEST(RobustSolver, TheStanceWidthPriorKeepsTheStepWidth) {
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_1_walk_normal_001.bvh");
   const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
@@ -386,7 +387,7 @@ TEST(RobustSolver, TheStanceWidthPriorKeepsTheStepWidth) {
   // Looser than the legs' own tilt priors: adds nothing.
   ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
       s, [](LegReconstructorOptions* o) { o->stance_width_deg = 10; }, width_rms, width_rms_mm, mpjpe_mm));
-  EXPECT_GT(width_rms_mm[0] - width_rms_mm[1], 2.5) << width_rms_mm[0] << " mm without, " << width_rms_mm[1] << " with";
+  EXPECT_GT(width_rms_mm[0] - width_rms_mm[1], 1.8) << width_rms_mm[0] << " mm without, " << width_rms_mm[1] << " with";
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 0.2) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
 
