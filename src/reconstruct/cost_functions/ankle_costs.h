@@ -203,14 +203,19 @@ class HipPendulumCost final
     for (int side = 0; side < 2; ++side) {
       if (pendulum_.share[side] != 0.0) a[side].Compute(p[1], p[3 + side], p[5], p[6], w, p[7], side);
     }
-    // k_dt2 * share: the weight of each leg's offset.
+    // k_dt2 * share: the weight of each leg's offset; `over_legs` sums a
+    // per-leg quantity so weighted.
     const double k[2] = {pendulum_.k_dt2 * pendulum_.share[0], pendulum_.k_dt2 * pendulum_.share[1]};
+    const auto over_legs = [&k](auto per_leg) {
+      double sum = 0.0;
+      for (int side = 0; side < 2; ++side) {
+        if (k[side] != 0.0) sum += k[side] * per_leg(side);
+      }
+      return sum;
+    };
     for (int row = 0; row < 2; ++row) {
       const int axis = kAxes[row];
-      double offset = 0.0;
-      for (int side = 0; side < 2; ++side) {
-        if (k[side] != 0.0) offset += k[side] * (p[1][axis] - a[side].ankle()[axis]);
-      }
+      const double offset = over_legs([&](int side) { return p[1][axis] - a[side].ankle()[axis]; });
       residuals[row] = (p[0][axis] - 2.0 * p[1][axis] + p[2][axis] - offset) * inv;
     }
     for (int f : {0, 2}) {
@@ -220,15 +225,13 @@ class HipPendulumCost final
         }
       }
     }
-    // d residual / d x = inv * sum of k * d ankle / d x, less the mid-hip's own terms.
+    // The rest: inv times the weighted ankles' derivatives, less the mid-hip's own terms.
     if (double* j = jacobians[1]) {
       for (int row = 0; row < 2; ++row) {
+        const int axis = kAxes[row];
         for (int c = 0; c < kNumMid; ++c) {
-          double sum = 0.0;
-          for (int side = 0; side < 2; ++side) {
-            if (k[side] != 0.0) sum += k[side] * (a[side].D(kAxes[row], c) - (c == kAxes[row] ? 1.0 : 0.0));
-          }
-          j[row * kNumMid + c] = inv * ((c == kAxes[row] ? -2.0 : 0.0) + sum);
+          const double own = c == axis ? 1.0 : 0.0;
+          j[row * kNumMid + c] = inv * (-2.0 * own + over_legs([&](int side) { return a[side].D(axis, c) - own; }));
         }
       }
     }
@@ -248,22 +251,15 @@ class HipPendulumCost final
       const double weight = b == 0 ? 1.0 - w : w;
       for (int row = 0; row < 2; ++row) {
         for (int c = 0; c < kNumWindow; ++c) {
-          double sum = 0.0;
-          for (int side = 0; side < 2; ++side) {
-            if (k[side] != 0.0) sum += k[side] * a[side].DWindow(kAxes[row], c, weight, side);
-          }
-          j[row * kNumWindow + c] = inv * sum;
+          j[row * kNumWindow + c] =
+              inv * over_legs([&](int side) { return a[side].DWindow(kAxes[row], c, weight, side); });
         }
       }
     }
     if (double* j = jacobians[7]) {
       for (int row = 0; row < 2; ++row) {
         for (int g = 0; g < kNumGlobals; ++g) {
-          double sum = 0.0;
-          for (int side = 0; side < 2; ++side) {
-            if (k[side] != 0.0) sum += k[side] * a[side].DGlobal(kAxes[row], g);
-          }
-          j[row * kNumGlobals + g] = inv * sum;
+          j[row * kNumGlobals + g] = inv * over_legs([&](int side) { return a[side].DGlobal(kAxes[row], g); });
         }
       }
     }
