@@ -45,6 +45,8 @@ constexpr double kHeelPerLeg = 0.08;
 // (the bench's clips: 172-270 frames, 2.9-8.3 s at 30-60 Hz;
 // RobustSolver::OnceWeight).
 constexpr double kOnceReferenceFrames = 270.0;
+// The least overlap, in cycles, of the frames a trial period apart (FindPeriod).
+constexpr double kPeriodOverlap = 0.8;
 // The two thigh angles in the sagittal plane sum to 16-27 deg on average
 // over the six walking clips of ../shared/data/mocap (SD 7-10 deg): the
 // pelvis's forward tilt. The start value; the solve measures its own.
@@ -677,7 +679,12 @@ void RobustSolver::FindPeriod(State* s) const {
   s->period = 0;
   const int lo = std::max(2, static_cast<int>(0.6 * in_.fps)), hi = static_cast<int>(1.6 * in_.fps);
   double best = 0.6;
-  for (int lag = lo; lag <= hi && lag < n_ / 2; ++lag) {
+  // A lag is tried where the frames a lag apart overlap by 0.8 of it: with a
+  // whole cycle asked for, a walk of two strides (the SFU clip: 2.25 s, its
+  // stride 1.14 s) found none, and its legs out of view had no cycle to
+  // repeat (docs/benchmarks.md, "Feet out of view, and the feet's weight").
+  const double overlap = kPeriodOverlap;
+  for (int lag = lo; lag <= hi && lag < n_ / (1.0 + overlap); ++lag) {
     double sab = 0, saa = 0, sbb = 0;
     int count = 0;
     for (int side = 0; side < 2; ++side) {
@@ -691,7 +698,7 @@ void RobustSolver::FindPeriod(State* s) const {
         mb += s->leg[side][f + lag][0];
         ++m;
       }
-      if (m < lag) continue;
+      if (m < overlap * lag) continue;
       ma /= m;
       mb /= m;
       for (int f = 0; f + lag < n_; ++f) {
@@ -703,7 +710,7 @@ void RobustSolver::FindPeriod(State* s) const {
         ++count;
       }
     }
-    if (count < lag || saa <= 0 || sbb <= 0) continue;
+    if (count < overlap * lag || saa <= 0 || sbb <= 0) continue;
     const double r = sab / std::sqrt(saa * sbb);
     if (r > best) {
       best = r;
