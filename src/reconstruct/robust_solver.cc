@@ -33,6 +33,7 @@ constexpr double kHeightLegSigma = 0.04;  // A leg's spread about Winter's share
 // 0.055 H: #19's loops 9.7 cm apart, the bench's walks 13-19 cm).
 constexpr double kHalfPelvisPerLeg = 0.09 / anthropometry::kLegPerHeight * 0.55;
 constexpr double kToePerLeg = 0.16;
+constexpr double kHeelPerLeg = 0.08;
 // The toe's and heel's image noise, relative to the joints': sqrt(2), an
 // error of their own as large again. The mocap feet here turn out of their
 // leg planes by 3-10 degrees (SD over the frames) about the one toe-out the
@@ -40,7 +41,6 @@ constexpr double kToePerLeg = 0.16;
 // weight the legs fitted worse than without them (docs/benchmarks.md, "Feet
 // out of view, and the feet's weight").
 constexpr double kFootPointWeight = 0.7071;
-constexpr double kHeelPerLeg = 0.08;
 // The longest inputs the priors counted once were chosen on, in frames
 // (the bench's clips: 172-270 frames, 2.9-8.3 s at 30-60 Hz;
 // RobustSolver::OnceWeight).
@@ -253,12 +253,11 @@ class RobustSolver {
   void AddSmoothness(const Build& b) const;
   // a foot seen edge-on near its median angle to the shank,
   void AddFootToShank(const Build& b) const;
-  // [toe, heel][swing, stance]: the foot's median angle to the shank in the
-  // frames where it is seen and the ankle swings or stands (previous stage's
-  // stance), NaN with fewer than 10: where the foot is not seen it keeps near
-  // its phase's (a foot standing flat, swinging pointed).
-  using FootAngles = std::array<std::array<double, 2>, 2>;
-  FootAngles UnseenFootToShank(const State& s) const;
+  // The toe's (q 0) or heel's (1) median angle to the shank over the frames
+  // where the leg is well seen and its ankle and that point are seen, and
+  // where its ankle swings (standing 0) or stands (1) in the state's stance,
+  // or in all of them (-1); NaN with fewer than 10.
+  double FootToShankMedian(const State& s, int q, int standing) const;
   // stance ankles kept still,
   void AddStanceSlip(const Build& b) const;
   // legs partly seen or seen edge-on repeating their angles one gait cycle away,
@@ -593,8 +592,10 @@ int RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
       // Only where the ankle is seen: from a modelled ankle the foot's
       // direction is a guess, and a foot mostly out of view started turned
       // back (docs/benchmarks.md, "Feet out of view").
-      for (int q = 0; q < 2 && Obs(f, lj.ankle); ++q) {
-        if (on_plane(points[q], &p)) foot[q][f] = angle(p - ankle_model);
+      if (Obs(f, lj.ankle)) {
+        for (int q = 0; q < 2; ++q) {
+          if (on_plane(points[q], &p)) foot[q][f] = angle(p - ankle_model);
+        }
       }
     }
     ChooseEdgeOn(edge, edge_frames, s->glob, &alpha, &shank);
@@ -646,25 +647,25 @@ void RobustSolver::ChooseEdgeOn(const std::vector<unsigned char>& edge, const st
 
 void RobustSolver::InitialiseFeet(State* s) const {
   InitialiseAngles(s, true);
-  for (int q = 0; q < 2; ++q) {
-    s->foot_to_shank_rad[q] = kNaN;
-    if (!(q == 0 ? in_.toe : in_.heel)) continue;
-    const LegJoints lj[2] = {LegOf(Side::kLeft), LegOf(Side::kRight)};
-    std::vector<double> v;
-    for (int side = 0; side < 2; ++side) {
-      if (!in_.legs[side]) continue;
-      for (int f = 0; f < n_; ++f) {
-        if (!well_seen_[side][f] || !Obs(f, lj[side].ankle) || !Obs(f, q == 0 ? lj[side].toe : lj[side].heel)) {
-          continue;
-        }
-        const std::array<double, 2>& leg = s->leg[side][f];
-        v.push_back(std::remainder(s->foot[side][q][f] - (leg[0] - leg[1]), 2 * M_PI));
-      }
+  for (int q = 0; q < 2; ++q)
+    s->foot_to_shank_rad[q] = (q == 0 ? in_.toe : in_.heel) ? FootToShankMedian(*s, q, -1) : kNaN;
+}
+
+double RobustSolver::FootToShankMedian(const State& s, int q, int standing) const {
+  std::vector<double> v;
+  for (int side = 0; side < 2; ++side) {
+    if (!in_.legs[side] || (standing >= 0 && static_cast<int>(s.stance[side].size()) != n_)) continue;
+    const LegJoints lj = LegOf(static_cast<Side>(side));
+    for (int f = 0; f < n_; ++f) {
+      if (!well_seen_[side][f] || !Obs(f, lj.ankle) || !Obs(f, q == 0 ? lj.toe : lj.heel)) continue;
+      if (standing >= 0 && (s.stance[side][f] != 0) != (standing == 1)) continue;
+      const std::array<double, 2>& leg = s.leg[side][f];
+      v.push_back(std::remainder(s.foot[side][q][f] - (leg[0] - leg[1]), 2 * M_PI));
     }
-    if (v.size() < 10) continue;
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    s->foot_to_shank_rad[q] = v[v.size() / 2];
   }
+  if (v.size() < 10) return kNaN;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
 }
 
 int RobustSolver::Seen(int f, int side) const {
@@ -682,9 +683,8 @@ void RobustSolver::FindPeriod(State* s) const {
   // A lag is tried where the frames a lag apart overlap by 0.8 of it: with a
   // whole cycle asked for, a walk of two strides (the SFU clip: 2.25 s, its
   // stride 1.14 s) found none, and its legs out of view had no cycle to
-  // repeat (docs/benchmarks.md, "Feet out of view, and the feet's weight").
-  const double overlap = kPeriodOverlap;
-  for (int lag = lo; lag <= hi && lag < n_ / (1.0 + overlap); ++lag) {
+  // repeat (docs/benchmarks.md, "A gait period from 0.8 of a cycle").
+  for (int lag = lo; lag <= hi && lag < n_ / (1.0 + kPeriodOverlap); ++lag) {
     double sab = 0, saa = 0, sbb = 0;
     int count = 0;
     for (int side = 0; side < 2; ++side) {
@@ -698,7 +698,7 @@ void RobustSolver::FindPeriod(State* s) const {
         mb += s->leg[side][f + lag][0];
         ++m;
       }
-      if (m < overlap * lag) continue;
+      if (m < kPeriodOverlap * lag) continue;
       ma /= m;
       mb /= m;
       for (int f = 0; f + lag < n_; ++f) {
@@ -710,7 +710,7 @@ void RobustSolver::FindPeriod(State* s) const {
         ++count;
       }
     }
-    if (count < overlap * lag || saa <= 0 || sbb <= 0) continue;
+    if (count < kPeriodOverlap * lag || saa <= 0 || sbb <= 0) continue;
     const double r = sab / std::sqrt(saa * sbb);
     if (r > best) {
       best = r;
@@ -975,30 +975,6 @@ void RobustSolver::AddSmoothness(const Build& b) const {
   }
 }
 
-RobustSolver::FootAngles RobustSolver::UnseenFootToShank(const State& s) const {
-  FootAngles median;
-  for (auto& m : median) m = {kNaN, kNaN};
-  for (int q = 0; q < 2; ++q) {
-    for (int standing = 0; standing < 2; ++standing) {
-      std::vector<double> v;
-      for (int side = 0; side < 2; ++side) {
-        if (!in_.legs[side] || static_cast<int>(s.stance[side].size()) != n_) continue;
-        const LegJoints lj = LegOf(static_cast<Side>(side));
-        for (int f = 0; f < n_; ++f) {
-          if (!well_seen_[side][f] || !Obs(f, lj.ankle) || !Obs(f, q == 0 ? lj.toe : lj.heel)) continue;
-          if ((s.stance[side][f] != 0) != (standing == 1)) continue;
-          const std::array<double, 2>& leg = s.leg[side][f];
-          v.push_back(std::remainder(s.foot[side][q][f] - (leg[0] - leg[1]), 2 * M_PI));
-        }
-      }
-      if (v.size() < 10) continue;
-      std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-      median[q][standing] = v[v.size() / 2];
-    }
-  }
-  return median;
-}
-
 void RobustSolver::AddFootToShank(const Build& b) const {
   LeastSquaresProblem& problem = *b.problem;
   State* s = b.s;
@@ -1014,7 +990,10 @@ void RobustSolver::AddFootToShank(const Build& b) const {
   if (feet && o_.foot_angle_sigma_deg > 0) {
     const double inv = 1.0 / DegToRad(o_.foot_angle_sigma_deg);
     const ceres::LossFunction* foot_loss = problem.AddLoss(std::make_unique<ceres::CauchyLoss>(1.0));
-    const FootAngles unseen = UnseenFootToShank(*s);
+    double unseen[2][2];  // [toe, heel][swinging, standing]
+    for (int q = 0; q < 2; ++q) {
+      for (int standing = 0; standing < 2; ++standing) unseen[q][standing] = FootToShankMedian(*s, q, standing);
+    }
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
       const LegJoints lj = LegOf(static_cast<Side>(side));

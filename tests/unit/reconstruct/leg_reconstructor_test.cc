@@ -454,6 +454,20 @@ double MidHipLateralRmsM(const JointTrajectories3d& truth, const JointTrajectori
   return std::sqrt(sum2 / static_cast<double>(est.num_frames()));
 }
 
+// Side on: the clip solved without a prior (`off`) and with the defaults;
+// with it the mid-hip's error across the pelvis is at least 1 mm (RMS) lower
+// and the joints' MPJPE lower too. Call through ASSERT_NO_FATAL_FAILURE.
+void ExpectTheSwayNearerWithThePrior(const std::string& clip,
+                                     const std::function<void(LegReconstructorOptions*)>& off) {
+  const Scene s = MakeScene(clip, 1.0, 90.0);
+  double lateral_mm[2], mpjpe_mm[2];
+  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
+      s, off, [&](const JointTrajectories3d& est) { return 1000 * MidHipLateralRmsM(s.truth, est); }, lateral_mm,
+      mpjpe_mm));
+  EXPECT_LT(lateral_mm[1], lateral_mm[0] - 1.0) << lateral_mm[0] << " mm without, " << lateral_mm[1] << " with";
+  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+}
+
 // Seen side on, the pelvis's sway over the stance foot runs along the view
 // rays and the images do not show it; the legs' tilts parting over a
 // stance foot (the stance leg further in) bring it, and the mid-hip's error
@@ -461,13 +475,8 @@ double MidHipLateralRmsM(const JointTrajectories3d& truth, const JointTrajectori
 // MPJPE 18.0 -> 17.2).
 TEST(RobustSolver, TheStanceLegsTiltBringsThePelvissSway) {
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_1_walk_normal_001.bvh");
-  const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, 90.0);
-  double lateral_mm[2], mpjpe_mm[2];
-  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
-      s, [](LegReconstructorOptions* o) { o->stance_tilt_deg = 0; },
-      [&](const JointTrajectories3d& est) { return 1000 * MidHipLateralRmsM(s.truth, est); }, lateral_mm, mpjpe_mm));
-  EXPECT_LT(lateral_mm[1], lateral_mm[0] - 1.0) << lateral_mm[0] << " mm without, " << lateral_mm[1] << " with";
-  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+  ASSERT_NO_FATAL_FAILURE(ExpectTheSwayNearerWithThePrior("bandai_1_walk_normal_001.bvh",
+                                                          [](LegReconstructorOptions* o) { o->stance_tilt_deg = 0; }));
 }
 
 // The mid-hip swings over the stance foot as an inverted pendulum: its
@@ -477,13 +486,8 @@ TEST(RobustSolver, TheStanceLegsTiltBringsThePelvissSway) {
 // pelvis 28.0 -> 25.5 mm RMS, MPJPE 30.4 -> 29.7).
 TEST(RobustSolver, TheMidHipSwingsAsAPendulumOverTheStanceFoot) {
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_2_walk-turn-right_masculine_001.bvh");
-  const Scene s = MakeScene("bandai_2_walk-turn-right_masculine_001.bvh", 1.0, 90.0);
-  double lateral_mm[2], mpjpe_mm[2];
-  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
-      s, [](LegReconstructorOptions* o) { o->pendulum_legs = 0; },
-      [&](const JointTrajectories3d& est) { return 1000 * MidHipLateralRmsM(s.truth, est); }, lateral_mm, mpjpe_mm));
-  EXPECT_LT(lateral_mm[1], lateral_mm[0] - 1.0) << lateral_mm[0] << " mm without, " << lateral_mm[1] << " with";
-  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0]) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+  ASSERT_NO_FATAL_FAILURE(ExpectTheSwayNearerWithThePrior("bandai_2_walk-turn-right_masculine_001.bvh",
+                                                          [](LegReconstructorOptions* o) { o->pendulum_legs = 0; }));
 }
 
 // A foot out of view (here the left toe and heel hidden for a second, side
