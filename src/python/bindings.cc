@@ -197,6 +197,9 @@ py::dict ReportDict(const reconstruct::ReconstructionReport& r, const cli::Solve
   q["thigh_ratio"] = r.quality.thigh_ratio;
   q["shank_ratio"] = r.quality.shank_ratio;
   q["iteration_limit"] = r.quality.iteration_limit;
+  q["frames"] = r.quality.frames;
+  q["frames_ankle_unseen"] = r.quality.frames_ankle_unseen;
+  q["frames_ankle_outside"] = r.quality.frames_ankle_outside;
   q["failures"] = r.quality.failures;
   q["summary"] = r.quality.Summary();
   d["quality"] = q;

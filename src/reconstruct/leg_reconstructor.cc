@@ -15,6 +15,12 @@ namespace {
 using anthropometry::kShankPerHeight;
 using anthropometry::kThighPerHeight;
 constexpr double kAnkleHeightPerLeg = anthropometry::kAnkleHeightPerHeight / anthropometry::kLegPerHeight;
+// Warn where an ankle is unseen in at least this share of the frames written
+// (and there are this many): on the bench's turns with the feet below the
+// image (27-83 % of the frames) the fits' unseen ankles were 88 mm off at the
+// median, the seen ones 28 (docs/benchmarks.md, "Feet below the image").
+constexpr double kAnkleWarningFraction = 0.2;
+constexpr size_t kAnkleWarningMinFrames = 10;
 }  // namespace
 
 Status LegReconstructorOptions::Validate() const {
@@ -316,6 +322,19 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
                                    std::max(5.0 * options.noise_px, options.robust_loss_px),
                                    report->termination == ReconstructionReport::Termination::kNoConvergence,
                                    options.quality);
+  // Ankles out of view in much of the walk: the fit guesses them, and says
+  // so (docs/benchmarks.md, "Feet below the image").
+  const QualityReport& q = report->quality;
+  if (q.frames >= kAnkleWarningMinFrames &&
+      static_cast<double>(q.frames_ankle_unseen) >= kAnkleWarningFraction * static_cast<double>(q.frames)) {
+    const auto percent = [&](size_t k) { return FormatFixed(100.0 * k / q.frames, 0) + " %"; };
+    report->warnings.push_back(
+        "an ankle is not seen in " + percent(q.frames_ankle_unseen) + " of the frames written" +
+        (q.frames_ankle_outside ? " (the fit puts it outside the image in " + percent(q.frames_ankle_outside) + ")"
+                                : "") +
+        ": the lower legs there come from the gait's repetition and the priors, not the image, and are often 10 cm "
+        "off or more; keep the feet in view (tilt the camera down, or move it back)");
+  }
   if (stretches.size() - 1 > kMaxSwitches) {
     report->subject_changes = stretches.size() - 1;
     report->quality.tracks_misfit = true;

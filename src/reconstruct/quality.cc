@@ -139,6 +139,21 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
       sum2 += std::min(e2, 1e12);
       residuals.push_back(std::sqrt(e2));
     }
+    ++q.frames;
+    const bool sized = camera.image_width_px > 0 && camera.image_height_px > 0;
+    bool unseen = false, outside = false;
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const int a = JointIndex(LegOf(side).ankle);
+      if (!joints.has_joint[a] || Seen(pixels[f][a])) continue;
+      unseen = true;
+      Eigen::Vector2d px;
+      double depth = 0;
+      outside = outside ||
+                (sized && (!project(joints.positions[f][a], &px, &depth) || !(px.x() >= 0) ||
+                           !(px.x() < camera.image_width_px) || !(px.y() >= 0) || !(px.y() < camera.image_height_px)));
+    }
+    q.frames_ankle_unseen += unseen;
+    q.frames_ankle_outside += outside;
     Eigen::Vector2d mid_px;
     double depth = 0;
     if (!joints.has_joint[JointIndex(Joint::kMidHip)] || !project(joints.at(f, Joint::kMidHip), &mid_px, &depth)) continue;

@@ -52,6 +52,28 @@ class QualityGate(CliTestCase):
         self.assertEqual(rc, 0, err)
         self.assertIn("a walking person", out)
         self.assertTrue((self.dir / "j.csv").exists())
+        self.assertNotIn("an ankle is not seen", err)
+
+    def test_ankles_unseen_in_much_of_the_walk_are_warned_of(self):
+        # The feet (ankle, toe, heel) untracked in the frames from 3/10 to 6/10 of the walk: the fit passes and says
+        # that its lower legs there are guessed; in a tenth of the walk it does not (a detector's misses).
+        n = len(self.rows)
+        feet = {i for c, i in self.col.items() if c.split("_")[0] in ("LAnkle", "RAnkle", "LToe", "RToe", "LHeel", "RHeel")}
+        for (a, b), said in (((3, 6), True), ((3, 4), False)):
+            rows = [["" if n * a // 10 <= k < n * b // 10 and i in feet else v for i, v in enumerate(r)]
+                    for k, r in enumerate(self.rows)]
+            rc, out, err = run("reconstruct", self.tracks("feet.csv", rows), "--camera", self.camera, "-o",
+                               self.dir / "j.csv", "--thigh", "0.45", "--shank", "0.45")
+            self.assertEqual(rc, 0, err)
+            m = re.search(r"warning: an ankle is not seen in (\d+) % of the frames written(.*)$", err, re.M)
+            self.assertEqual(m is not None, said, err)
+            if said:  # The share of the frames written with an ankle missing (the walk's own misses too).
+                with open(self.dir / "j.csv") as f:
+                    written = {r["frame"] for r in csv.DictReader(f)}
+                ankles = [self.col["LAnkle_x"], self.col["RAnkle_x"]]
+                unseen = sum(1 for r in rows if r[0] in written and not all(r[i] for i in ankles))
+                self.assertLessEqual(abs(int(m.group(1)) - 100 * unseen / len(written)), 0.51, err)
+                self.assertIn("keep the feet in view", m.group(2))
 
     def test_tracks_noisier_than_said_pass(self):
         # A 4 px detector with the default --noise-px 1 is noisy, not a non-walker.

@@ -68,6 +68,10 @@ class Bindings(Base):
             b = np.array([[float(r[f"{j}_{c}"]) for c in "xyz"] for r in cli])
             self.assertLess(np.abs(a - b).max(), 1e-9, j)
         self.assertTrue(joints.report["quality"]["passed"])
+        q = joints.report["quality"]
+        self.assertEqual(q["frames"], len(joints.frames))
+        self.assertLessEqual(q["frames_ankle_outside"], q["frames_ankle_unseen"])
+        self.assertLessEqual(q["frames_ankle_unseen"], q["frames"])
         self.assertAlmostEqual(joints.report["thigh_m"], 0.45)
         # A camera given as a dict reads as the file does.
         intr = {"image_width": 640, "image_height": 480, "camera_matrix": [[922.2, 0, 322.5], [0, 913.5, 232.5], [0, 0, 1]],

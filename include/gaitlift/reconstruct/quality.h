@@ -64,6 +64,12 @@ struct QualityReport {
   size_t expected = 0;                // Leg points the frames solved could show (frames x joints output).
   double knee_forward_fraction = 0.0;  // Frames with a knee bent forwards by more than 15 degrees.
   bool iteration_limit = false;       // A solve stopped at its iteration limit.
+  // Not a gate measure but a warning's: the frames measured, those in which
+  // a tracked leg's ankle is not observed, and of those the frames where
+  // the fit puts such an ankle outside the image (the feet below its edge).
+  size_t frames = 0;
+  size_t frames_ankle_unseen = 0;
+  size_t frames_ankle_outside = 0;
   std::vector<std::string> failures;  // One line per measure past its threshold.
   // A failure says the tracks do not fit one person seen by this camera
   // (outliers, RMS, unequal legs, jumps), as against too little of the legs
