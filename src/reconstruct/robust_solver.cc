@@ -34,6 +34,16 @@ constexpr double kHeightLegSigma = 0.04;  // A leg's spread about Winter's share
 constexpr double kHalfPelvisPerLeg = 0.09 / anthropometry::kLegPerHeight * 0.55;
 constexpr double kToePerLeg = 0.16;
 constexpr double kHeelPerLeg = 0.08;
+// A foot's angle to its shank where too few frames show the ankle and the
+// foot point together to measure it (a walk with its feet below the image):
+// the toe 75 degrees forwards of the shank (median over the frames: 53-64 on
+// the Bandai skeletons, 87-92 on CMU's and SFU's), the heel 40 behind (the
+// back of the heel about 5 cm behind the ankle joint, which stands 0.039 H
+// above the floor), held at twice the --prior-foot-deg sigma: free, such
+// feet turned up or back, 0.2 m off (docs/benchmarks.md, "Feet below the
+// image").
+constexpr double kToeToShankRad = DegToRad(75.0), kHeelToShankRad = DegToRad(-40.0);
+constexpr double kAssumedFootSigmaScale = 2.0;
 // The toe's and heel's image noise, relative to the joints': sqrt(2), an
 // error of their own as large again. The mocap feet here turn out of their
 // leg planes by 3-10 degrees (SD over the frames) about the one toe-out the
@@ -137,7 +147,8 @@ struct State {
   std::vector<unsigned char> stance[2];           // Per frame: the ankle is taken to stand (from the previous stage).
   int period = 0;                                 // Gait cycle in frames (0: not periodic enough to use).
   double thigh_sum_rad = kThighSumRad;             // The thighs' mean posture (sum of their angles).
-  double foot_to_shank_rad[2] = {kNaN, kNaN};      // Toe, heel: the median angle to the shank where well seen.
+  double foot_to_shank_rad[2] = {kNaN, kNaN};      // Toe, heel: the median angle to the shank where well seen,
+  bool foot_to_shank_assumed[2] = {false, false};  // or, too little seen, kToeToShankRad / kHeelToShankRad.
 };
 
 }  // namespace
@@ -647,8 +658,11 @@ void RobustSolver::ChooseEdgeOn(const std::vector<unsigned char>& edge, const st
 
 void RobustSolver::InitialiseFeet(State* s) const {
   InitialiseAngles(s, true);
-  for (int q = 0; q < 2; ++q)
+  for (int q = 0; q < 2; ++q) {
     s->foot_to_shank_rad[q] = (q == 0 ? in_.toe : in_.heel) ? FootToShankMedian(*s, q, -1) : kNaN;
+    s->foot_to_shank_assumed[q] = (q == 0 ? in_.toe : in_.heel) && std::isnan(s->foot_to_shank_rad[q]);
+    if (s->foot_to_shank_assumed[q]) s->foot_to_shank_rad[q] = q == 0 ? kToeToShankRad : kHeelToShankRad;
+  }
 }
 
 double RobustSolver::FootToShankMedian(const State& s, int q, int standing) const {
@@ -1002,7 +1016,8 @@ void RobustSolver::AddFootToShank(const Build& b) const {
         for (int q = 0; q < 2; ++q) {
           if (std::isnan(s->foot_to_shank_rad[q])) continue;
           const bool seen = Obs(f, q == 0 ? lj.toe : lj.heel);
-          const double weight = seen ? std::max(0.0, edge_on) * std::max(0.0, edge_on) : 1.0;
+          const double weight = (seen ? std::max(0.0, edge_on) * std::max(0.0, edge_on) : 1.0) /
+                                (s->foot_to_shank_assumed[q] ? kAssumedFootSigmaScale : 1.0);
           if (weight <= 0) continue;
           const double phase = seen || s->stance[side].empty() ? kNaN : unseen[q][s->stance[side][f] ? 1 : 0];
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::FootToShank, 1, 2, 1>(new model::FootToShank{
@@ -1585,8 +1600,10 @@ StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const SegmentEnd& coar
   leg_ = coarse.leg;
   s.period = c.period * k;
   s.thigh_sum_rad = c.thigh_sum_rad;
-  s.foot_to_shank_rad[0] = c.foot_to_shank_rad[0];
-  s.foot_to_shank_rad[1] = c.foot_to_shank_rad[1];
+  for (int q = 0; q < 2; ++q) {
+    s.foot_to_shank_rad[q] = c.foot_to_shank_rad[q];
+    s.foot_to_shank_assumed[q] = c.foot_to_shank_assumed[q];
+  }
   // Frame f lies between coarse frames f / k and the next.
   auto lerp = [](double a, double b, double w) { return a + w * std::remainder(b - a, 2 * M_PI); };
   s.mid.resize(n_);

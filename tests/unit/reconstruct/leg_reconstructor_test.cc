@@ -515,6 +515,33 @@ TEST(RobustSolver, AFootOutOfViewKeepsItsAngleToTheShank) {
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 0.5) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
 }
 
+// Toes and heels seen in only the first few frames (too few to measure the
+// foot's angle to the shank from; a detector that mostly misses the feet):
+// they keep an assumed angle to the shank instead of turning free (toes 178
+// mm off on average without the foot prior, 49 with; MPJPE 53 -> 22 mm).
+TEST(RobustSolver, FeetSeenTooRarelyTakeAnAssumedAngleToTheShank) {
+  Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0);
+  const size_t first = 6, n = s.tracks.num_frames();
+  for (size_t f = first; f < n; ++f) {
+    for (Joint j : {Joint::kLToe, Joint::kRToe, Joint::kLHeel, Joint::kRHeel}) {
+      s.tracks.points[f][JointIndex(j)] = Observation2d{};
+    }
+  }
+  double toe_mm[2], mpjpe_mm[2];
+  ASSERT_NO_FATAL_FAILURE(SolveWithoutAndWith(
+      s, [](LegReconstructorOptions* o) { o->foot_angle_sigma_deg = 0; },
+      [&](const JointTrajectories3d& est) {
+        double sum = 0;
+        for (size_t f = first; f < n; ++f) {
+          for (Joint j : {Joint::kLToe, Joint::kRToe}) sum += (est.at(f, j) - s.truth.at(f, j)).norm();
+        }
+        return 1000 * sum / static_cast<double>(2 * (n - first));
+      },
+      toe_mm, mpjpe_mm));
+  EXPECT_LT(toe_mm[1], toe_mm[0] - 10.0) << toe_mm[0] << " mm without, " << toe_mm[1] << " with";
+  EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 0.5) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+}
+
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
   const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0, 0.05, 0.02);
   ReconstructionReport report;
