@@ -192,6 +192,7 @@ py::dict ReportDict(const reconstruct::ReconstructionReport& r, const cli::Solve
   q["outliers"] = r.quality.outliers;
   q["expected"] = r.quality.expected;
   q["knee_forward_fraction"] = r.quality.knee_forward_fraction;
+  q["thigh_correlation"] = r.quality.thigh_correlation;
   q["outlier_px"] = r.quality.outlier_px;
   q["rms_all_px"] = r.quality.rms_all_px;
   q["thigh_ratio"] = r.quality.thigh_ratio;

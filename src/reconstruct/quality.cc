@@ -76,6 +76,40 @@ double KneeForwardFraction(const JointTrajectories3d& joints) {
   return frames ? static_cast<double>(forward) / static_cast<double>(frames) : 0.0;
 }
 
+// The correlation of the two thighs' angles from the vertical in the plane
+// the hips face (forward = the hips' left x up) over the frames that have
+// both, where those span at least min_s: a walker's thighs swing in turn. NaN
+// where they span less (too short to tell) or do not move at all.
+double ThighCorrelation(const JointTrajectories3d& joints, double min_s) {
+  std::vector<double> a, b, t;
+  for (size_t f = 0; f < joints.num_frames(); ++f) {
+    Eigen::Vector3d left = joints.at(f, Joint::kLHip) - joints.at(f, Joint::kRHip);
+    left.y() = 0;
+    if (!left.allFinite() || left.norm() < 1e-9) continue;
+    const Eigen::Vector3d fwd = left.normalized().cross(Eigen::Vector3d::UnitY());
+    const Eigen::Vector3d l = joints.at(f, Joint::kLKnee) - joints.at(f, Joint::kLHip);
+    const Eigen::Vector3d r = joints.at(f, Joint::kRKnee) - joints.at(f, Joint::kRHip);
+    if (!l.allFinite() || !r.allFinite()) continue;
+    a.push_back(std::atan2(l.dot(fwd), -l.y()));
+    b.push_back(std::atan2(r.dot(fwd), -r.y()));
+    t.push_back(TimeAt(joints.times_s, f));
+  }
+  if (a.size() < 3 || !(t.back() - t.front() >= min_s)) return kNaN;
+  const double n = static_cast<double>(a.size());
+  double ma = 0, mb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ma += a[i] / n;
+    mb += b[i] / n;
+  }
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : kNaN;
+}
+
 }  // namespace
 
 Status QualityOptions::Validate() const {
@@ -87,6 +121,9 @@ Status QualityOptions::Validate() const {
   }
   if (!(max_knee_forward_fraction >= 0 && max_knee_forward_fraction <= 1)) {
     return InvalidArgument("quality: knee-forward fraction must be in [0, 1]");
+  }
+  if (!(max_thigh_correlation >= -1 && max_thigh_correlation <= 1) || !(min_swing_s >= 0)) {
+    return InvalidArgument("quality: thigh correlation must be in [-1, 1] and its span >= 0 s");
   }
   return Status::Ok();
 }
@@ -188,6 +225,7 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
   q.thigh_ratio = ratio[0];
   q.shank_ratio = ratio[1];
   q.knee_forward_fraction = KneeForwardFraction(joints);
+  q.thigh_correlation = ThighCorrelation(joints, o.min_swing_s);
   const double unit = std::max(1.0, noise_px) *
                       std::max(1.0, std::hypot(camera.image_width_px, camera.image_height_px) / kReferenceDiagonalPx);
   if (q.points == 0) {
@@ -208,6 +246,13 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
                          FormatFixed(100.0 * o.max_knee_forward_fraction, 0) +
                          " %): no walker's knee bends so; the fit took a leg's swing in depth the wrong way (seen from "
                          "the front or the back), or the tracks label the legs' knees and ankles crosswise");
+  }
+  if (q.thigh_correlation > o.max_thigh_correlation) {
+    q.failures.push_back("the thighs do not swing in turn (their angles correlate " +
+                         FormatFixed(q.thigh_correlation, 2) + " over the frames solved; a walk's at most " +
+                         FormatFixed(o.max_thigh_correlation, 2) +
+                         "): no walking here (standing still, balancing, one pose held) or legs the fit could not "
+                         "follow");
   }
   const double fraction = static_cast<double>(q.outliers) / static_cast<double>(q.points);
   if (fraction > o.max_outlier_fraction) {

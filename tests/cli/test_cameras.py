@@ -66,9 +66,11 @@ class Cameras(CliTestCase):
         rc, _, err = run("import", SHARED / "keypoints_2d" / "openpose_body25b_pose2sim_cam01", "-o",
                          self.dir / "op.csv", "--fps", "60", "-q")
         self.assertEqual(rc, 0, err)
+        # The clip is someone balancing, not walking: the gate refuses it (exit 4); the camera is what is tested here.
         rc, out, err = run("reconstruct", self.dir / "op.csv", "--camera", qca, "-o", self.dir / "j2.csv",
-                           "--height", "1.75")
+                           "--height", "1.75", "--force")
         self.assertEqual(rc, 0, err)
+        self.assertIn("the thighs do not swing in turn", err)
         self.assertIn("camera 'cam_01' of", out)
         self.assertIn("4 cameras", out)
         # Another camera of the file by name; an unknown name lists them.
@@ -100,7 +102,7 @@ class Cameras(CliTestCase):
         # A video of another size: preview refuses; 1080 against 1088 is only padding.
         qca = SHARED / "keypoints_2d" / "openpose_body25b_pose2sim_cam01" / "Calib.qca.txt"
         rc, _, err = run("reconstruct", self.dir / "op.csv", "--camera", qca, "-o", self.dir / "j.csv", "--height",
-                         "1.75", "-q")
+                         "1.75", "-q", "--force")  # Balancing, not walking: refused by the gate without --force.
         self.assertEqual(rc, 0, err)
         # A 640x480 video (rendered by synth with the paper camera) with the 1088x1920 camera: refused.
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "--camera", "paper", "-o", self.dir / "s.csv",

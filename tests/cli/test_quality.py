@@ -96,6 +96,15 @@ class QualityGate(CliTestCase):
         rows = [[r[0], r[1]] + p for r, p in zip(self.rows, points)]
         self.assertRefused(self.tracks("shuffled.csv", rows))
 
+    def test_a_pose_held_still_is_refused(self):
+        # One frame's points, repeated with 1 px of noise: a person who does not walk (the thighs do not swing in turn).
+        rng = random.Random(7)
+        full = next(r for r in self.rows if all(r[i] for i in range(2, len(r))))
+        rows = [[r[0], r[1]] + [f"{float(v) + rng.gauss(0, 1):.3f}" if self.header[i].endswith(("_x", "_y")) else v
+                                for i, v in enumerate(full) if i >= 2] for r in self.rows]
+        line = self.assertRefused(self.tracks("still.csv", rows), must_contain=["the thighs do not swing in turn"])
+        self.assertNotIn("check the camera file", line)
+
     def test_one_leg_three_times_the_other_is_refused(self):
         # Far enough that the long leg stays in the image (else it is tracks for another camera: exit 2).
         rc, _, err = run("synth", MOCAP / "cmu_ccrig_002_01.bvh", "-o", self.dir / "far.csv", "--noise-px", "1",

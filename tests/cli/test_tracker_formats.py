@@ -118,9 +118,8 @@ class Importers(CliTestCase):
         cam = self.write("cam.yaml", "image_width: 1080\nimage_height: 1920\n"
                                      "camera_matrix: [1600, 0, 540, 0, 1600, 960, 0, 0, 1]\n")
         a, b = self.dir / "a.csv", self.dir / "b.csv"
-        # A person balancing, not walking (with this guessed camera the gate passes the fit; with the real one,
-        # test_vision.py, it refuses it): --force writes it whatever the gate says, and the folder and its CSV must
-        # give the same bytes.
+        # A person balancing, not walking (the gate refuses it: the thighs do not swing in turn): --force writes it
+        # whatever the gate says, and the folder and its CSV must give the same bytes.
         rc, _, err = run("reconstruct", op, "--camera", cam, "-o", a, "--fps", "60", "--height", "1.7", "-q", "--force")
         self.assertEqual(rc, 0, err)
         rc, _, err = run("reconstruct", self.dir / "op.csv", "--camera", cam, "-o", b, "--height", "1.7", "-q",

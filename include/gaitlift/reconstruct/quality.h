@@ -15,6 +15,7 @@
 // - the share of frames in which a fitted knee bends forwards (more than
 //   15 degrees, in the plane the hips face): no walker's does; a fit does
 //   where it mistook a leg's swing in depth, seen from the front or back;
+// - the correlation of the two thighs' swing: a walker's alternate;
 // - whether the minimiser stopped at its iteration limit (reported);
 // - frames where the tracked person changes (an identity switch: the legs
 //   jump further than they can move), found before the solve.
@@ -51,6 +52,15 @@ struct QualityOptions {
   // loops at most 3 %); 7 of the 17 over 100 mm that passed otherwise had
   // more than 10 %.
   double max_knee_forward_fraction = 0.10;
+  // The correlation of the two thighs' swing (their angles from the
+  // vertical, forwards positive) over the frames solved, where they span at
+  // least min_swing_s: a walker's swing in turn, -0.77 to -0.93 on the
+  // walks of ../shared/data/mocap (the elderly walk's short steps -0.80),
+  // -0.75 to -0.93 in the bench's fits of them; a person balancing on one
+  // leg, 0.0 (real tracks, docs/benchmarks.md "Walking is the thighs'
+  // swing in turn").
+  double max_thigh_correlation = -0.2;
+  double min_swing_s = 1.5;
   Status Validate() const;
 };
 
@@ -63,6 +73,7 @@ struct QualityReport {
   double shank_ratio = 1.0;
   size_t expected = 0;                // Leg points the frames solved could show (frames x joints output).
   double knee_forward_fraction = 0.0;  // Frames with a knee bent forwards by more than 15 degrees.
+  double thigh_correlation = kNaN;     // The thighs' swing, left against right (NaN: too short to tell).
   bool iteration_limit = false;       // A solve stopped at its iteration limit.
   // Not a gate measure but a warning's: the frames measured, those in which
   // a tracked leg's ankle is not observed, and of those the frames where
