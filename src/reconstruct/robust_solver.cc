@@ -44,6 +44,8 @@ constexpr double kHeelPerLeg = 0.08;
 // image").
 constexpr double kToeToShankRad = DegToRad(75.0), kHeelToShankRad = DegToRad(-40.0);
 constexpr double kAssumedFootSigmaScale = 2.0;
+// The most a knee whose ankle is not seen bends (AddKneeRange).
+constexpr double kUnseenKneeMaxDeg = 80.0;
 // The toe's and heel's image noise, relative to the joints': sqrt(2), an
 // error of their own as large again. The mocap feet here turn out of their
 // leg planes by 3-10 degrees (SD over the frames) about the one toe-out the
@@ -1146,14 +1148,20 @@ void RobustSolver::AddKneeRange(const Build& b) const {
   // cost 1-4 % on 100k-frame treadmill walks). Called after stage 0 only: in
   // stage 0 it straightened knees the mirror repair (UnbendKnees, CycleKnees)
   // would have flipped, and the loops came out 2-4 mm worse.
-  const double lo = DegToRad(-5.0), hi = DegToRad(160.0), inv = 1.0 / DegToRad(2.0);
+  // Where the ankle itself is unseen (the feet below the image), a walker's
+  // range: the walks of ../shared/data/mocap bend their knees 65-78 degrees
+  // at most; so folded, an out-of-view shank put its ankle at hip height
+  // (docs/benchmarks.md, "Feet below the image").
+  const double lo = DegToRad(-5.0), hi = DegToRad(160.0), hi_unseen = DegToRad(kUnseenKneeMaxDeg);
+  const double inv = 1.0 / DegToRad(2.0);
   for (int side = 0; side < 2; ++side) {
     if (!in_.legs[side]) continue;
+    const Joint ankle = LegOf(static_cast<Side>(side)).ankle;
     for (int f = 0; f < n_; ++f) {
       if (well_seen_[side][f] && !(EdgeOnAt(*s, f, side) > 0)) continue;
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<model::KneeRange, 1, 2>(new model::KneeRange{lo, hi, inv}), nullptr,
-          s->leg[side][f].data());
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::KneeRange, 1, 2>(
+                                   new model::KneeRange{lo, Obs(f, ankle) ? hi : hi_unseen, inv}),
+                               nullptr, s->leg[side][f].data());
     }
   }
 }

@@ -35,15 +35,13 @@ double MeanLength(const JointTrajectories3d& t, Joint a, Joint b) {
   return s / static_cast<double>(t.num_frames());
 }
 
-Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double dropout = 0, double outliers = 0,
-                bool keep_offscreen = true) {
+Scene MakeScene(const std::string& clip, double noise_px, synth::CameraPlacement place, double dropout = 0,
+                double outliers = 0, bool keep_offscreen = true) {
   Scene s;
   auto doc = io::bvh::ReadBvh(test::DataFile("mocap/" + clip));
   EXPECT_TRUE(doc.ok());
   synth::MocapReport mr;
   s.truth = *synth::MocapToJoints(*doc, synth::MocapOptions(), &mr);
-  synth::CameraPlacement place;
-  place.yaw_deg = yaw_deg;
   s.camera = synth::PlaceCamera(camera::PaperCamera(), s.truth, place);
   synth::SynthOptions so;
   so.noise_px = noise_px;
@@ -57,6 +55,13 @@ Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double
   s.shank = 0.5 * (MeanLength(s.truth, Joint::kLKnee, Joint::kLAnkle) +
                    MeanLength(s.truth, Joint::kRKnee, Joint::kRAnkle));
   return s;
+}
+
+Scene MakeScene(const std::string& clip, double noise_px, double yaw_deg, double dropout = 0, double outliers = 0,
+                bool keep_offscreen = true) {
+  synth::CameraPlacement place;
+  place.yaw_deg = yaw_deg;
+  return MakeScene(clip, noise_px, place, dropout, outliers, keep_offscreen);
 }
 
 // Solves the scene with its true limb lengths given.
@@ -540,6 +545,38 @@ TEST(RobustSolver, FeetSeenTooRarelyTakeAnAssumedAngleToTheShank) {
       toe_mm, mpjpe_mm));
   EXPECT_LT(toe_mm[1], toe_mm[0] - 10.0) << toe_mm[0] << " mm without, " << toe_mm[1] << " with";
   EXPECT_LT(mpjpe_mm[1], mpjpe_mm[0] + 0.5) << mpjpe_mm[0] << " mm without, " << mpjpe_mm[1] << " with";
+}
+
+// A camera 1.8 m up aimed level, the walk coming obliquely towards it: the
+// feet are below the image in most frames. A knee whose ankle is not seen
+// bends no more than a walker's (it folded to 155 degrees, the ankle near
+// hip height).
+TEST(RobustSolver, AKneeWhoseAnkleIsUnseenBendsAsAWalkersDoes) {
+  synth::CameraPlacement place;
+  place.yaw_deg = 150;
+  place.camera_height_m = 1.8;
+  place.distance_m = 6;
+  const Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, place, 0, 0, /*keep_offscreen=*/false);
+  ReconstructionReport report;
+  auto est = SolveKnown(s, &report);
+  ASSERT_TRUE(est.ok()) << est.status().message();
+  size_t unseen = 0;
+  double most_deg = 0;
+  for (size_t k = 0; k < est->num_frames(); ++k) {
+    const size_t f = static_cast<size_t>(std::find(s.tracks.frames.begin(), s.tracks.frames.end(), est->frames[k]) -
+                                         s.tracks.frames.begin());
+    ASSERT_LT(f, s.tracks.num_frames());
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const LegJoints lj = LegOf(side);
+      if (s.tracks.points[f][JointIndex(lj.ankle)].valid()) continue;
+      ++unseen;
+      const Eigen::Vector3d thigh = est->at(k, lj.hip) - est->at(k, lj.knee);
+      const Eigen::Vector3d shank = est->at(k, lj.ankle) - est->at(k, lj.knee);
+      most_deg = std::max(most_deg, 180.0 - RadToDeg(std::acos(thigh.normalized().dot(shank.normalized()))));
+    }
+  }
+  EXPECT_GT(unseen, 100u);
+  EXPECT_LT(most_deg, 85.0);
 }
 
 TEST(RobustSolver, DropoutsAreFilledAndFlaggedAndMistracksDoNotDerail) {
