@@ -49,18 +49,28 @@ double TimeAt(const std::vector<double>& times_s, size_t f) {
   return f < times_s.size() && std::isfinite(times_s[f]) ? times_s[f] : static_cast<double>(f) / 30.0;
 }
 
+// Frame f's forward axis in the plane the hips face (the hips' left x up);
+// false where the hips give none.
+bool HipsForward(const JointTrajectories3d& joints, size_t f, Eigen::Vector3d* fwd) {
+  Eigen::Vector3d left = joints.at(f, Joint::kLHip) - joints.at(f, Joint::kRHip);
+  left.y() = 0;
+  if (!left.allFinite() || left.norm() < 1e-9) return false;
+  *fwd = left.normalized().cross(Eigen::Vector3d::UnitY());
+  return true;
+}
+
+// A limb's angle from the vertical in that plane, forwards positive.
+double SagittalAngle(const Eigen::Vector3d& v, const Eigen::Vector3d& fwd) { return std::atan2(v.dot(fwd), -v.y()); }
+
 // The share of frames in which a knee bends forwards by more than 15
 // degrees: thigh and shank angles from the vertical in the plane the hips
-// face (forward = the hips' left x up).
+// face.
 double KneeForwardFraction(const JointTrajectories3d& joints) {
   const double limit = DegToRad(-15.0);
   size_t frames = 0, forward = 0;
+  Eigen::Vector3d fwd;
   for (size_t f = 0; f < joints.num_frames(); ++f) {
-    Eigen::Vector3d left = joints.at(f, Joint::kLHip) - joints.at(f, Joint::kRHip);
-    left.y() = 0;
-    if (!left.allFinite() || left.norm() < 1e-9) continue;
-    const Eigen::Vector3d fwd = left.normalized().cross(Eigen::Vector3d::UnitY());
-    auto angle = [&](const Eigen::Vector3d& v) { return std::atan2(v.dot(fwd), -v.y()); };
+    if (!HipsForward(joints, f, &fwd)) continue;
     bool counted = false, bent = false;
     for (Side side : {Side::kLeft, Side::kRight}) {
       const LegJoints lj = LegOf(side);
@@ -68,7 +78,7 @@ double KneeForwardFraction(const JointTrajectories3d& joints) {
       const Eigen::Vector3d shank = joints.at(f, lj.ankle) - joints.at(f, lj.knee);
       if (!thigh.allFinite() || !shank.allFinite()) continue;
       counted = true;
-      bent = bent || std::remainder(angle(thigh) - angle(shank), 2 * M_PI) < limit;
+      bent = bent || std::remainder(SagittalAngle(thigh, fwd) - SagittalAngle(shank, fwd), 2 * M_PI) < limit;
     }
     frames += counted;
     forward += bent;
@@ -77,37 +87,30 @@ double KneeForwardFraction(const JointTrajectories3d& joints) {
 }
 
 // The correlation of the two thighs' angles from the vertical in the plane
-// the hips face (forward = the hips' left x up) over the frames that have
-// both, where those span at least min_s: a walker's thighs swing in turn. NaN
-// where they span less (too short to tell) or do not move at all.
+// the hips face over the frames that have both, where those span at least
+// min_s: a walker's thighs swing in turn. NaN where they span less (too
+// short to tell) or do not move at all.
 double ThighCorrelation(const JointTrajectories3d& joints, double min_s) {
-  std::vector<double> a, b, t;
+  std::vector<double> left, right;
+  double first_s = kNaN, last_s = kNaN;
+  Eigen::Vector3d fwd;
   for (size_t f = 0; f < joints.num_frames(); ++f) {
-    Eigen::Vector3d left = joints.at(f, Joint::kLHip) - joints.at(f, Joint::kRHip);
-    left.y() = 0;
-    if (!left.allFinite() || left.norm() < 1e-9) continue;
-    const Eigen::Vector3d fwd = left.normalized().cross(Eigen::Vector3d::UnitY());
+    if (!HipsForward(joints, f, &fwd)) continue;
     const Eigen::Vector3d l = joints.at(f, Joint::kLKnee) - joints.at(f, Joint::kLHip);
     const Eigen::Vector3d r = joints.at(f, Joint::kRKnee) - joints.at(f, Joint::kRHip);
     if (!l.allFinite() || !r.allFinite()) continue;
-    a.push_back(std::atan2(l.dot(fwd), -l.y()));
-    b.push_back(std::atan2(r.dot(fwd), -r.y()));
-    t.push_back(TimeAt(joints.times_s, f));
+    left.push_back(SagittalAngle(l, fwd));
+    right.push_back(SagittalAngle(r, fwd));
+    if (std::isnan(first_s)) first_s = TimeAt(joints.times_s, f);
+    last_s = TimeAt(joints.times_s, f);
   }
-  if (a.size() < 3 || !(t.back() - t.front() >= min_s)) return kNaN;
-  const double n = static_cast<double>(a.size());
-  double ma = 0, mb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    ma += a[i] / n;
-    mb += b[i] / n;
-  }
-  double sab = 0, saa = 0, sbb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    sab += (a[i] - ma) * (b[i] - mb);
-    saa += (a[i] - ma) * (a[i] - ma);
-    sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : kNaN;
+  if (left.size() < 3 || !(last_s - first_s >= min_s)) return kNaN;
+  const auto n = static_cast<Eigen::Index>(left.size());
+  const Eigen::ArrayXd a = Eigen::Map<const Eigen::ArrayXd>(left.data(), n);
+  const Eigen::ArrayXd b = Eigen::Map<const Eigen::ArrayXd>(right.data(), n);
+  const Eigen::ArrayXd da = a - a.mean(), db = b - b.mean();
+  const double saa = da.square().sum(), sbb = db.square().sum();
+  return saa > 0 && sbb > 0 ? (da * db).sum() / std::sqrt(saa * sbb) : kNaN;
 }
 
 }  // namespace
@@ -162,6 +165,8 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
   // Each leg's limbs, apparent length (pixels times depth over focal length) per frame.
   std::vector<double> limb[2][2];
   const size_t n = std::min(joints.num_frames(), pixels.size());
+  q.frames = n;
+  const bool sized = camera.image_width_px > 0 && camera.image_height_px > 0;  // Else "outside" is not measured.
   for (size_t f = 0; f < n; ++f) {
     for (int j = 0; j < kNumJoints; ++j) {
       if (!joints.has_joint[j] || j == JointIndex(Joint::kMidHip)) continue;
@@ -176,8 +181,6 @@ QualityReport MeasureQuality(const JointTrajectories3d& joints,
       sum2 += std::min(e2, 1e12);
       residuals.push_back(std::sqrt(e2));
     }
-    ++q.frames;
-    const bool sized = camera.image_width_px > 0 && camera.image_height_px > 0;
     bool unseen = false, outside = false;
     for (Side side : {Side::kLeft, Side::kRight}) {
       const int a = JointIndex(LegOf(side).ankle);

@@ -661,9 +661,10 @@ void RobustSolver::ChooseEdgeOn(const std::vector<unsigned char>& edge, const st
 void RobustSolver::InitialiseFeet(State* s) const {
   InitialiseAngles(s, true);
   for (int q = 0; q < 2; ++q) {
-    s->foot_to_shank_rad[q] = (q == 0 ? in_.toe : in_.heel) ? FootToShankMedian(*s, q, -1) : kNaN;
-    s->foot_to_shank_assumed[q] = (q == 0 ? in_.toe : in_.heel) && std::isnan(s->foot_to_shank_rad[q]);
-    if (s->foot_to_shank_assumed[q]) s->foot_to_shank_rad[q] = q == 0 ? kToeToShankRad : kHeelToShankRad;
+    const bool tracked = q == 0 ? in_.toe : in_.heel;
+    const double median = tracked ? FootToShankMedian(*s, q, -1) : kNaN;
+    s->foot_to_shank_assumed[q] = tracked && std::isnan(median);
+    s->foot_to_shank_rad[q] = !s->foot_to_shank_assumed[q] ? median : q == 0 ? kToeToShankRad : kHeelToShankRad;
   }
 }
 
