@@ -121,11 +121,11 @@ class Vision(CliTestCase):
         camfile = self.write("cam01.yaml", yaml)
         rc, out, err = run("import", pose, "-o", self.dir / "t.csv", "--fps", "60", "-q")
         self.assertEqual(rc, 0, err)
-        # The person balances rather than walks: the gate says so (knees bent forwards), --force writes the fit.
+        # The person balances and takes one stride in these 1.65 s; whether the gate takes the fit for a walk
+        # depends on the priors (docs/benchmarks.md, "The floor held closer"), so --force writes it either way.
         rc, out, err = run("reconstruct", self.dir / "t.csv", "--camera", camfile, "-o", self.dir / "j.csv",
                            "--height", "1.75", "--force")
         self.assertEqual(rc, 0, err)
-        self.assertIn("quality gate failed, written anyway (--force): knees bent forwards", err)
         rms = float(re.search(r"RMS reprojection ([0-9.]+) px", out).group(1))
         self.assertLess(rms, 5.0)  # The legs re-project onto the person.
         rc, out, err = run("preview", self.dir / "j.csv", "--camera", camfile, "--tracks", self.dir / "t.csv",

@@ -78,7 +78,7 @@ struct LegReconstructorOptions {
   // at 60 deg, whose pelvis rolls most, 25.4 -> 23.5), at 2 px and with
   // dropouts and mistracks lower too.
   double pelvis_roll_deg = 10.0;
-  double hip_accel_m_s2 = 3.0;       // Smoothness of the mid-hip path (1 sigma of acceleration).
+  double hip_accel_m_s2 = 3.6;  // Smoothness of the mid-hip path (1 sigma of acceleration).
   // From the solve's second stage on, the mid-hip's horizontal acceleration
   // is held about an inverted pendulum's over the stance ankles, g / h times
   // its offset from them, h this many leg lengths (0 = about zero). The
@@ -115,7 +115,7 @@ struct LegReconstructorOptions {
   // (0 = off).
   double foot_angle_sigma_deg = 10.0;
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
-  double floor_change_m = 0.002;     // How much that height may drift from one window to the next.
+  double floor_change_m = 0.00125;   // How much that height may drift from one window to the next.
   double floor_level_m = 0.03;       // How far it may be from the known floor (extrinsics, scale from the floor).
   // With --thigh/--shank: the thigh's share of the leg may move from the
   // given lengths' by this fraction of it (1 sigma; 0 = held exactly), the
