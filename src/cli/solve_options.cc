@@ -169,8 +169,10 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-pelvis-roll-deg", a->options.pelvis_roll_deg, "Pelvis obliquity, 1 sigma")
       ->capture_default_str()->group(adv);
-  sub->add_option("--prior-hip-accel", a->options.hip_accel_m_s2, "Mid-hip acceleration, m/s^2, 1 sigma")
-      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-hip-accel", a->options.hip_accel_m_s2,
+                  "Mid-hip acceleration, m/s^2, 1 sigma (0: 3.6 with limb lengths, 3 with the scale from the floor)")
+      ->capture_default_str()
+      ->group(adv);
   sub->add_option("--prior-pendulum", a->options.pendulum_legs,
                   "The mid-hip swings as an inverted pendulum this many leg lengths high over the stance ankles "
                   "(its acceleration's centre for --prior-hip-accel; 0 off: about zero)")
@@ -202,8 +204,11 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
   sub->add_option("--prior-stance-slip", a->options.stance_slip_m_s,
                   "Stance ankle sliding speed, m/s, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);
-  sub->add_option("--prior-floor-change-m", a->options.floor_change_m, "Stance height drift per window, m, 1 sigma")
-      ->capture_default_str()->group(adv);
+  sub->add_option("--prior-floor-change-m", a->options.floor_change_m,
+                  "Stance height drift per window, m, 1 sigma (0: 0.00125 with limb lengths, 0.002 with the scale from "
+                  "the floor)")
+      ->capture_default_str()
+      ->group(adv);
   sub->add_option("--prior-floor-level-m", a->options.floor_level_m,
                   "Extrinsics, no limb lengths: the stance height's distance from the known floor, m, 1 sigma")
       ->capture_default_str()->group(adv);

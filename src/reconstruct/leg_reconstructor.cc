@@ -36,15 +36,23 @@ Status LegReconstructorOptions::Validate() const {
   GAITLIFT_RETURN_IF_ERROR(quality.Validate());
   if (num_threads < 1) return InvalidArgument("--threads: must be >= 1");
   if (!(segment_s >= 2.0) || !std::isfinite(segment_s)) return InvalidArgument("--segment: must be at least 2 seconds");
-  const std::pair<const char*, double> sigmas[] = {
-      {"--robust-loss-px", robust_loss_px},           {"--prior-tilt-deg", max_tilt_deg},
-      {"--prior-stance-width-deg", stance_width_deg}, {"--prior-leg-yaw-deg", leg_yaw_deg},
-      {"--prior-pelvis-yaw-deg", pelvis_yaw_deg},     {"--prior-pelvis-roll-deg", pelvis_roll_deg},
-      {"--prior-hip-accel", hip_accel_m_s2},          {"--prior-joint-accel", joint_accel_rad_s2},
-      {"--prior-pelvis-accel", pelvis_accel_rad_s2},  {"--prior-floor-m", floor_sigma_m},
-      {"--prior-floor-change-m", floor_change_m},     {"--prior-floor-level-m", floor_level_m}};
+  const std::pair<const char*, double> sigmas[] = {{"--robust-loss-px", robust_loss_px},
+                                                   {"--prior-tilt-deg", max_tilt_deg},
+                                                   {"--prior-stance-width-deg", stance_width_deg},
+                                                   {"--prior-leg-yaw-deg", leg_yaw_deg},
+                                                   {"--prior-pelvis-yaw-deg", pelvis_yaw_deg},
+                                                   {"--prior-pelvis-roll-deg", pelvis_roll_deg},
+                                                   {"--prior-joint-accel", joint_accel_rad_s2},
+                                                   {"--prior-pelvis-accel", pelvis_accel_rad_s2},
+                                                   {"--prior-floor-m", floor_sigma_m},
+                                                   {"--prior-floor-level-m", floor_level_m}};
   for (const auto& [flag, v] : sigmas) {
     if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(std::string(flag) + ": must be a number > 0");
+  }
+  for (const auto& [flag, v] :
+       {std::pair{"--prior-hip-accel", hip_accel_m_s2}, {"--prior-floor-change-m", floor_change_m}}) {
+    if (!(v >= 0) || !std::isfinite(v))
+      return InvalidArgument(std::string(flag) + ": must be a number >= 0 (0 = default)");
   }
   if (!(std::abs(stance_tilt_deg) <= 30)) return InvalidArgument("--prior-stance-tilt-deg: must be between -30 and 30");
   if (!(walk_stance_deg >= 0) || !std::isfinite(walk_stance_deg)) {

@@ -341,6 +341,20 @@ class RobustSolver {
   // anthropometry, tight, or it trades against the scale (docs/benchmarks.md,
   // "Solver decisions": ankle height).
   double AnkleHeightSigmaPerLeg() const { return floor_scale_ ? 0.01 : 0.03; }
+  // The mid-hip's acceleration and the floor's change per window, 1 sigma:
+  // as given, else the defaults of this mode (LegReconstructorOptions).
+  double HipAccelM_S2() const {
+    using O = LegReconstructorOptions;
+    return o_.hip_accel_m_s2 > 0 ? o_.hip_accel_m_s2
+           : floor_scale_        ? O::kHipAccelFloorScaleM_S2
+                                 : O::kHipAccelKnownLengthsM_S2;
+  }
+  double FloorChangeM() const {
+    using O = LegReconstructorOptions;
+    return o_.floor_change_m > 0 ? o_.floor_change_m
+           : floor_scale_        ? O::kFloorChangeFloorScaleM
+                                 : O::kFloorChangeKnownLengthsM;
+  }
   // The weight of a prior on a global that stands in for what each frame
   // would otherwise bias (the pelvis width, the ankle's height, the toes'
   // turn): counted once, its share of the evidence would fall with the
@@ -946,8 +960,7 @@ void RobustSolver::AddSmoothness(const Build& b) const {
   const auto feet = b.feet;
   // Smoothness priors (second differences), scaled to the frame rate.
   const double dt = 1.0 / in_.fps;
-  const double inv_mid =
-      1.0 / (o_.hip_accel_m_s2 * dt * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / kLegPerUnitM));
+  const double inv_mid = 1.0 / (HipAccelM_S2() * dt * dt * (known_lengths_ || floor_scale_ ? 1.0 : 1.0 / kLegPerUnitM));
   const double inv_ang = 1.0 / (o_.joint_accel_rad_s2 * dt * dt);
   // The pelvis's yaw and roll: held smooth from stage 1 on; stage 0, which
   // finds the gross pose and compares the facings, lets it turn as freely as
@@ -1203,9 +1216,8 @@ void RobustSolver::AddLegPlanePriors(const Build& b) const {
                                new model::TiltPrior{tilt_mean, inv_tilt, inv_yaw, lean[0]}),
                            nullptr, s->win[0].data(), glob);
   for (int k = 1; k < win_.count; ++k) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 6, kW, kW, kG>(
-                                 new model::WindowPrior{inv_heading, tilt_mean, inv_tilt, inv_yaw, 1.0 / o_.floor_change_m,
-                                                        lean[k]}),
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 6, kW, kW, kG>(new model::WindowPrior{
+                                 inv_heading, tilt_mean, inv_tilt, inv_yaw, 1.0 / FloorChangeM(), lean[k]}),
                              nullptr, s->win[k - 1].data(), s->win[k].data(), glob);
   }
 }

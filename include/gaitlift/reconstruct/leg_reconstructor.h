@@ -29,6 +29,9 @@ namespace gaitlift::reconstruct {
 enum class SolverKind { kRobust, kGa };
 
 struct LegReconstructorOptions {
+  // The defaults of hip_accel_m_s2 and floor_change_m when left at 0.
+  static constexpr double kHipAccelKnownLengthsM_S2 = 3.6, kHipAccelFloorScaleM_S2 = 3.0;
+  static constexpr double kFloorChangeKnownLengthsM = 0.00125, kFloorChangeFloorScaleM = 0.002;
   SolverKind solver = SolverKind::kRobust;
   // Limb lengths in metres. Both or neither; given --height they come from
   // Winter's segment ratios (thigh 0.245 H, shank 0.246 H: gaitlift/core/anthropometry.h).
@@ -78,7 +81,11 @@ struct LegReconstructorOptions {
   // at 60 deg, whose pelvis rolls most, 25.4 -> 23.5), at 2 px and with
   // dropouts and mistracks lower too.
   double pelvis_roll_deg = 10.0;
-  double hip_accel_m_s2 = 3.6;  // Smoothness of the mid-hip path (1 sigma of acceleration).
+  // Smoothness of the mid-hip path (1 sigma of acceleration, m/s^2). 0 (the
+  // default): 3.6 with the limb lengths known, 3 with the scale from the
+  // floor, where 3.6 made every tune set worse (docs/benchmarks.md, "The
+  // floor held closer, the mid-hip freer").
+  double hip_accel_m_s2 = 0.0;
   // From the solve's second stage on, the mid-hip's horizontal acceleration
   // is held about an inverted pendulum's over the stance ankles, g / h times
   // its offset from them, h this many leg lengths (0 = about zero). The
@@ -115,7 +122,10 @@ struct LegReconstructorOptions {
   // (0 = off).
   double foot_angle_sigma_deg = 10.0;
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
-  double floor_change_m = 0.00125;   // How much that height may drift from one window to the next.
+  // How much that height may drift from one window to the next (1 sigma,
+  // m). 0 (the default): 1.25 mm with the limb lengths known, 2 mm with the
+  // scale from the floor (as the mid-hip's acceleration above).
+  double floor_change_m = 0.0;
   double floor_level_m = 0.03;       // How far it may be from the known floor (extrinsics, scale from the floor).
   // With --thigh/--shank: the thigh's share of the leg may move from the
   // given lengths' by this fraction of it (1 sigma; 0 = held exactly), the
