@@ -205,8 +205,8 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
                   "Stance ankle sliding speed, m/s, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);
   sub->add_option("--prior-floor-change-m", a->options.floor_change_m,
-                  "Stance height drift per window, m, 1 sigma (0: 0.00125 with limb lengths, 0.002 with the scale from "
-                  "the floor)")
+                  "Stance height drift per window, m, 1 sigma (0: 0.00125 with limb lengths, 0.003 where the floor "
+                  "found rises or falls 2 cm or more, 0.002 with the scale from the floor)")
       ->capture_default_str()
       ->group(adv);
   sub->add_option("--prior-floor-level-m", a->options.floor_level_m,

@@ -349,12 +349,19 @@ class RobustSolver {
            : floor_scale_        ? O::kHipAccelFloorScaleM_S2
                                  : O::kHipAccelKnownLengthsM_S2;
   }
-  double FloorChangeM() const {
+  // The floor's default with known lengths holds it level; from stage 1 on,
+  // a floor the previous stage found rising or falling steadily is let follow
+  // its slope (a ramp, a sloping street, extrinsics tilted).
+  double FloorChangeM(const State& s, int stage) const {
     using O = LegReconstructorOptions;
-    return o_.floor_change_m > 0 ? o_.floor_change_m
-           : floor_scale_        ? O::kFloorChangeFloorScaleM
-                                 : O::kFloorChangeKnownLengthsM;
+    if (o_.floor_change_m > 0) return o_.floor_change_m;
+    if (floor_scale_) return O::kFloorChangeFloorScaleM;
+    return stage > 0 && std::abs(FloorRise(s)) >= O::kSlopedFloorRiseM ? O::kFloorChangeSlopedM
+                                                                       : O::kFloorChangeKnownLengthsM;
   }
+  // The windows' floor levels fitted by a line in time: its rise from the
+  // first window to the last.
+  double FloorRise(const State& s) const;
   // The weight of a prior on a global that stands in for what each frame
   // would otherwise bias (the pelvis width, the ankle's height, the toes'
   // turn): counted once, its share of the evidence would fall with the
@@ -850,6 +857,15 @@ void RobustSolver::FindThighSum(State* s) const {
   s->thigh_sum_rad = sums[sums.size() / 2];
 }
 
+double RobustSolver::FloorRise(const State& s) const {
+  const int m = win_.count;
+  if (m < 3) return 0.0;
+  Eigen::ArrayXd level(m);
+  for (int k = 0; k < m; ++k) level[k] = s.win[k][model::kFloor];
+  const Eigen::ArrayXd k = Eigen::ArrayXd::LinSpaced(m, 0, m - 1) - 0.5 * (m - 1);
+  return (k * (level - level.mean())).sum() / k.square().sum() * (m - 1);
+}
+
 std::vector<double> RobustSolver::Leans(const State& s) const {
   // The turn from the hips' path, half a second before and after each
   // window's centre (the windows' headings swing at the ends of a sequence).
@@ -1212,12 +1228,13 @@ void RobustSolver::AddLegPlanePriors(const Build& b) const {
   // acceleration over gravity), which tilts the inner leg in and the outer
   // one out: each window's lean from the previous stage's speed and turn.
   const std::vector<double> lean = stage > 0 ? Leans(*s) : std::vector<double>(win_.count, 0.0);
+  const double floor_change = FloorChangeM(*s, stage);
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::TiltPrior, 5, kW, kG>(
                                new model::TiltPrior{tilt_mean, inv_tilt, inv_yaw, lean[0]}),
                            nullptr, s->win[0].data(), glob);
   for (int k = 1; k < win_.count; ++k) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<model::WindowPrior, 6, kW, kW, kG>(new model::WindowPrior{
-                                 inv_heading, tilt_mean, inv_tilt, inv_yaw, 1.0 / FloorChangeM(), lean[k]}),
+                                 inv_heading, tilt_mean, inv_tilt, inv_yaw, 1.0 / floor_change, lean[k]}),
                              nullptr, s->win[k - 1].data(), s->win[k].data(), glob);
   }
 }

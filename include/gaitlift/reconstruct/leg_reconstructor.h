@@ -32,6 +32,11 @@ struct LegReconstructorOptions {
   // The defaults of hip_accel_m_s2 and floor_change_m when left at 0.
   static constexpr double kHipAccelKnownLengthsM_S2 = 3.6, kHipAccelFloorScaleM_S2 = 3.0;
   static constexpr double kFloorChangeKnownLengthsM = 0.00125, kFloorChangeFloorScaleM = 0.002;
+  // With known lengths, a floor whose level rises or falls by kSlopedFloorRiseM
+  // or more over the walk (a line fitted to the first stage's windows) has
+  // its change held at kFloorChangeSlopedM instead: level floors are found to
+  // rise 0.2-1.3 cm (median; up to 6 cm seen from 2.5 m), a 2 % ramp 4-8 cm.
+  static constexpr double kSlopedFloorRiseM = 0.02, kFloorChangeSlopedM = 0.003;
   SolverKind solver = SolverKind::kRobust;
   // Limb lengths in metres. Both or neither; given --height they come from
   // Winter's segment ratios (thigh 0.245 H, shank 0.246 H: gaitlift/core/anthropometry.h).
@@ -123,8 +128,9 @@ struct LegReconstructorOptions {
   double foot_angle_sigma_deg = 10.0;
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
   // How much that height may drift from one window to the next (1 sigma,
-  // m). 0 (the default): 1.25 mm with the limb lengths known, 2 mm with the
-  // scale from the floor (as the mid-hip's acceleration above).
+  // m). 0 (the default): 1.25 mm with the limb lengths known (3 mm where the
+  // floor slopes, below), 2 mm with the scale from the floor (as the mid-hip's
+  // acceleration above).
   double floor_change_m = 0.0;
   double floor_level_m = 0.03;       // How far it may be from the known floor (extrinsics, scale from the floor).
   // With --thigh/--shank: the thigh's share of the leg may move from the

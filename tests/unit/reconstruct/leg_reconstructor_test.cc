@@ -801,5 +801,44 @@ TEST(RobustSolver, RejectsTracksItCannotUse) {
   EXPECT_FALSE(bad.Validate().ok());
 }
 
+// A floor that rises is followed, not flattened. cmu_ccrig_007_04's lowest
+// ankle climbs about 6 cm over the walk (a ramp, or its capture's floor);
+// seen from 2 m up, 12 degrees down, a floor held level put that rise into
+// the walk's depth. The first stage finds the rise and the floor's change is
+// let follow it (LegReconstructorOptions::kSlopedFloorRiseM).
+TEST(RobustSolver, AFloorThatRisesIsFollowed) {
+  synth::CameraPlacement place;
+  place.yaw_deg = 90;
+  place.camera_height_m = 2.0;
+  place.pitch_deg = 12;
+  const Scene s = MakeScene("cmu_ccrig_007_04.bvh", 1.0, place);
+  // The lowest ankle over the first and the last second.
+  const auto rise_m = [](const JointTrajectories3d& j) {
+    double first = std::numeric_limits<double>::infinity(), last = first;
+    const double end_s = j.times_s.back();
+    for (size_t f = 0; f < j.num_frames(); ++f) {
+      const double low = std::min(j.at(f, Joint::kLAnkle).y(), j.at(f, Joint::kRAnkle).y());
+      if (j.times_s[f] < j.times_s.front() + 1.0) first = std::min(first, low);
+      if (j.times_s[f] > end_s - 1.0) last = std::min(last, low);
+    }
+    return last - first;
+  };
+  ReconstructionReport report, level_report;
+  auto est = SolveKnown(s, &report);
+  LegReconstructorOptions level;
+  level.floor_change_m = LegReconstructorOptions::kFloorChangeKnownLengthsM;
+  auto held = SolveKnown(s, &level_report, level);
+  ASSERT_TRUE(est.ok() && held.ok());
+  const double truth_rise = rise_m(s.truth);
+  EXPECT_GT(truth_rise, 0.05);
+  auto e = Evaluate(s.truth, *est), h = Evaluate(s.truth, *held);
+  ASSERT_TRUE(e.ok() && h.ok());
+  // Measured: the truth rises 5.8 cm, the fit 3.2 (1.9 held level); MPJPE
+  // 29.7 mm against 43.7 held level.
+  EXPECT_GT(rise_m(*est), rise_m(*held) + 0.01);
+  EXPECT_LT(e->overall.mpjpe_mm, 35.0);
+  EXPECT_LT(e->overall.mpjpe_mm + 8.0, h->overall.mpjpe_mm);
+}
+
 }  // namespace
 }  // namespace gaitlift::reconstruct
