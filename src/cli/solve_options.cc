@@ -192,6 +192,11 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
          "m, 1 sigma (0: as --prior-floor-m)")
       ->capture_default_str()
       ->group(adv);
+  sub->add_option("--prior-toe-floor-m", a->options.toe_floor_sigma_m,
+                  "With --thigh/--shank, extrinsics and the toes tracked: the lower toe's height over the floor, m, "
+                  "1 sigma (0 off)")
+      ->capture_default_str()
+      ->group(adv);
   sub->add_option("--prior-cycle-deg", a->options.cycle_sigma_deg,
                   "Legs partly seen or seen head-on repeat their angles one gait cycle away, degrees, 1 sigma (0 off)")
       ->capture_default_str()->group(adv);

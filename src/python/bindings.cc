@@ -233,6 +233,7 @@ void SetOption(cli::SolveArgs* a, const std::string& key, const py::handle& v) {
       {"prior_pelvis_accel", &o.pelvis_accel_rad_s2},
       {"prior_floor_m", &o.floor_sigma_m},
       {"prior_floor_below_m", &o.floor_below_sigma_m},
+      {"prior_toe_floor_m", &o.toe_floor_sigma_m},
       {"prior_cycle_deg", &o.cycle_sigma_deg},
       {"prior_thigh_sum_deg", &o.thigh_sum_sigma_deg},
       {"prior_foot_deg", &o.foot_angle_sigma_deg},

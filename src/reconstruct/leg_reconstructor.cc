@@ -46,6 +46,9 @@ Status LegReconstructorOptions::Validate() const {
                                                    {"--prior-pelvis-accel", pelvis_accel_rad_s2},
                                                    {"--prior-floor-m", floor_sigma_m},
                                                    {"--prior-floor-level-m", floor_level_m}};
+  if (!(toe_floor_sigma_m >= 0) || !std::isfinite(toe_floor_sigma_m)) {
+    return InvalidArgument("--prior-toe-floor-m: must be a number >= 0 (0 = off)");
+  }
   for (const auto& [flag, v] : sigmas) {
     if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(std::string(flag) + ": must be a number > 0");
   }

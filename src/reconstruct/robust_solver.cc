@@ -34,6 +34,8 @@ constexpr double kHeightLegSigma = 0.04;  // A leg's spread about Winter's share
 constexpr double kHalfPelvisPerLeg = 0.09 / anthropometry::kLegPerHeight * 0.55;
 constexpr double kToePerLeg = 0.16;
 constexpr double kHeelPerLeg = 0.08;
+// The lower toe's height over the floor, a start (the walks here: 2.5-8 cm).
+constexpr double kToeFloorPerLeg = 0.05;
 // A foot's angle to its shank where too few frames show the ankle and the
 // foot point together to measure it (a walk with its feet below the image):
 // the toe 75 degrees forwards of the shank (median over the frames: 53-64 on
@@ -362,6 +364,12 @@ class RobustSolver {
   // The windows' floor levels fitted by a line in time: its rise from the
   // first window to the last.
   double FloorRise(const State& s) const;
+  // The lower toe held on the floor too (known lengths, the toes tracked,
+  // extrinsics): the toes' floor prior.
+  bool ToeFloor(const Build& b) const {
+    return known_lengths_ && o_.toe_floor_sigma_m > 0 && b.use_toe && in_.world_from_extrinsics && in_.legs[0] &&
+           in_.legs[1];
+  }
   // The weight of a prior on a global that stands in for what each frame
   // would otherwise bias (the pelvis width, the ankle's height, the toes'
   // turn): counted once, its share of the evidence would fall with the
@@ -397,6 +405,7 @@ void RobustSolver::Initialise() {
   s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
   s.glob[model::kAnkleHeight] = kAnkleHeightPerLeg * leg_;
   s.glob[model::kStanceTilt] = 0.0;
+  s.glob[model::kToeFloor] = kToeFloorPerLeg * leg_;  // Found again where it is used (AddFloor).
   if (floor_scale_) {
     // Start from an average adult (1.75 m): the floor decides the rest.
     s.glob[model::kScale] = leg_ = in_.shared_scale > 0   ? in_.shared_scale
@@ -1405,6 +1414,33 @@ bool RobustSolver::AddFloor(const Build& b) const {
           floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(), s->win[ka].data(), s->win[kb].data(),
           glob);
     }
+    if (ToeFloor(b)) {
+      // The toe's height over the floor starts where the state puts it (its
+      // median over the frames), then is free.
+      std::vector<double> over;
+      for (int f = 0; f < n_; ++f) {
+        const int ka = win_.Index(f), kb = win_.Next(f);
+        const double w = win_.Weight(f);
+        double low = std::numeric_limits<double>::infinity();
+        for (int side = 0; side < 2; ++side) {
+          low = std::min(low, model::ToeHeight(s->mid[f].data(), s->leg[side][f].data(), &s->foot[side][0][f],
+                                               s->win[ka].data(), s->win[kb].data(), w, glob, side));
+        }
+        const double level = (1.0 - w) * s->win[ka][model::kFloor] + w * s->win[kb][model::kFloor];
+        if (std::isfinite(low - level)) over.push_back(low - level);
+      }
+      if (!over.empty()) {
+        std::nth_element(over.begin(), over.begin() + over.size() / 2, over.end());
+        glob[model::kToeFloor] = over[over.size() / 2];
+      }
+      for (int f = 0; f < n_; ++f) {
+        const int ka = win_.Index(f), kb = win_.Next(f);
+        problem.AddResidualBlock(new model::ToeFloorCost(model::ToeFloor{win_.Weight(f), 1.0 / o_.toe_floor_sigma_m,
+                                                                         2.0 / o_.toe_floor_sigma_m}),
+                                 floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(),
+                                 &s->foot[0][0][f], &s->foot[1][0][f], s->win[ka].data(), s->win[kb].data(), glob);
+      }
+    }
   }
   return floor;
 }
@@ -1434,6 +1470,7 @@ void RobustSolver::FixWhatIsKnown(const Build& b, bool floor, bool belt) const {
   }
   if (!feet) fixed.push_back(model::kHalfWidth);
   if (!floor) fixed.push_back(model::kAnkleHeight);
+  if (!ToeFloor(b)) fixed.push_back(model::kToeFloor);
   if (!belt) {
     fixed.push_back(model::kBeltX);
     fixed.push_back(model::kBeltZ);
@@ -1685,7 +1722,7 @@ void RobustSolver::UseSharedLengths(State* s) {
       for (int i = 0; i < 3; ++i) m[i] = centre_[i] + r * (m[i] - centre_[i]);
     }
     for (int g : {model::kHalfWidth, model::kToeLength, model::kHeelLength, model::kAnkleHeight, model::kBeltX,
-                  model::kBeltZ}) {
+                  model::kBeltZ, model::kToeFloor}) {
       s->glob[g] *= r;
     }
     for (auto& w : s->win) w[model::kFloor] *= r;

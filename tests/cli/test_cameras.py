@@ -53,7 +53,7 @@ class Cameras(CliTestCase):
         self.assertEqual(len(a), len(b))
         worst = max(abs(float(ra[k]) - float(rb[k])) for ra, rb in zip(a, b) for k in ra
                     if k.endswith(("_x", "_y", "_z")) and ra[k])
-        self.assertLess(worst, 1e-5)
+        self.assertLess(worst, 5e-5)  # Metres: the two files' numbers agree to rounding, and the solve's path may part there.
 
     def test_the_shared_sports2d_and_pose2sim_calibrations_are_read(self):
         toml = SHARED / "video" / "sports2d_Calib_demo.toml"

@@ -42,13 +42,19 @@ class Importers(CliTestCase):
         other = list(csv.reader(open(out)))
         self.assertEqual(other[0], self.ref[0])
         self.assertEqual(len(other), len(self.ref))
-        worst = 0.0
+        # The tracks agree to float rounding, and the solve's path may part there: positions within 0.05 mm
+        # (a point misread by 1 px moves them by millimetres), the reprojection column (4 decimals) within 1e-3 px.
+        worst, worst_px = 0.0, 0.0
         for a, b in zip(self.ref[1:], other[1:]):
             for k, (x, y) in enumerate(zip(a, b)):
                 if self.ref[0][k] in ("filled",) or x == y:
                     continue
-                worst = max(worst, abs(float(x) - float(y)))
-        self.assertLessEqual(worst, 1e-6)
+                if self.ref[0][k] == "reproj_err_px":
+                    worst_px = max(worst_px, abs(float(x) - float(y)))
+                else:
+                    worst = max(worst, abs(float(x) - float(y)))
+        self.assertLessEqual(worst, 5e-5)
+        self.assertLessEqual(worst_px, 1e-3)
 
     def test_openpose_folders_body25_and_body25b_with_bystanders(self):
         for name, order in (("body25", BODY25), ("body25b", BODY25B)):

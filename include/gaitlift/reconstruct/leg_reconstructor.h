@@ -127,6 +127,12 @@ struct LegReconstructorOptions {
   // (0 = off).
   double foot_angle_sigma_deg = 10.0;
   double stance_slip_m_s = 0.2;      // How fast a stance ankle may slide (1 sigma, Cauchy; 0 = no stance prior).
+  // With known lengths, the toes tracked and extrinsics: the lower toe keeps
+  // its own height over the floor (1 sigma above, half below; 0 = off). The
+  // heel rises late in stance and the ankle with it, the toe stays: the
+  // feet-tracked turns 25.6 -> 24.9 mm (docs/benchmarks.md, "The lowest toe
+  // on the floor").
+  double toe_floor_sigma_m = 0.03;
   // How much that height may drift from one window to the next (1 sigma,
   // m). 0 (the default): 1.25 mm with the limb lengths known (3 mm where the
   // floor slopes, below), 2 mm with the scale from the floor (as the mid-hip's

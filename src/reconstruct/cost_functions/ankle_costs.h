@@ -173,6 +173,70 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
   FloorCost floor_;
 };
 
+// The lower toe on the floor (ToeFloor), as AnkleFloorCost with the feet's chain.
+class ToeFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, 1, 1, kNumWindow, kNumWindow, kNumGlobals>,
+                           public DependsOnEntries {
+ public:
+  explicit ToeFloorCost(const ToeFloor& floor) : floor_(floor) {}
+
+  uint32_t UsedEntries(int block) const override {
+    constexpr uint32_t kWin = LegWindowEntries(0) | LegWindowEntries(1) | Bit(kFloor);
+    constexpr uint32_t kGlob = kLegGlobals | Bit(kToeLength) | Bit(kToeOutLeft) | Bit(kToeOutRight) | Bit(kToeFloor);
+    constexpr uint32_t kUsed[8] = {All(kNumMid), All(2), All(2), All(1), All(1), kWin, kWin, kGlob};
+    return kUsed[block];
+  }
+
+  bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
+    if (jacobians == nullptr) return floor_(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], residuals);
+    using Chain = LegChain<true>;
+    const double w = floor_.w;
+    Chain c[2];
+    for (int side = 0; side < 2; ++side) {
+      double heading, psi, tilt;
+      WindowAngles(p[5], p[6], w, side, &heading, &psi, &tilt);
+      c[side].Compute(p[0], p[1 + side], p[3 + side][0], 0.0, heading, psi, tilt, p[7], side);
+    }
+    const int low = c[0].p[3][1] < c[1].p[3][1] ? 0 : 1;  // The branch the autodiff form takes.
+    const auto D = [&](int slot) { return c[low].d[3](1, slot); };
+    const double level = (1.0 - w) * p[5][kFloor] + w * p[6][kFloor];
+    const double above = c[low].p[3][1] - p[7][kToeFloor] - level;
+    const double inv = above < 0.0 ? floor_.inv_sigma_below : floor_.inv_sigma;
+    residuals[0] = above * inv;
+    if (double* j = jacobians[0]) {
+      for (int k = 0; k < kNumMid; ++k) j[k] = inv * D(Chain::kMid + k);
+    }
+    for (int s = 0; s < 2; ++s) {
+      if (double* j = jacobians[1 + s]) {
+        for (int k = 0; k < 2; ++k) j[k] = s == low ? inv * D(Chain::kAlpha + k) : 0.0;
+      }
+      if (double* j = jacobians[3 + s]) j[0] = s == low ? inv * D(Chain::kToe) : 0.0;
+    }
+    for (int b = 0; b < 2; ++b) {
+      double* j = jacobians[5 + b];
+      if (j == nullptr) continue;
+      const double weight = b == 0 ? 1.0 - w : w;
+      for (int k = 0; k < kNumWindow; ++k) {
+        j[k] = k == kFloor ? -inv * weight
+                           : inv * WindowDerivative(k, weight, low, D(Chain::kAngles), D(Chain::kAngles + 1),
+                                                    D(Chain::kAngles + 2));
+      }
+    }
+    if (double* j = jacobians[7]) {
+      for (int g = 0; g < kNumGlobals; ++g) j[g] = 0.0;
+      j[kHalfWidth] = inv * D(Chain::kGlob);
+      j[kScale] = inv * D(Chain::kGlob + 1);
+      j[kThighRatio] = inv * D(Chain::kGlob + 2);
+      j[kToeLength] = inv * D(Chain::kGlob + 3);
+      j[kToeOutLeft + low] = inv * D(Chain::kGlob + 5);
+      j[kToeFloor] = -inv;
+    }
+    return true;
+  }
+
+ private:
+  ToeFloor floor_;
+};
+
 // The mid-hip as an inverted pendulum over the stance ankles (HipPendulum).
 // The offset from an ankle to the mid-hip does not depend on where the
 // mid-hip is, only on the pelvis's turn and the leg's angles.

@@ -42,7 +42,10 @@ enum GlobalIndex {
   // The walk's own stance: its legs' mean tilt less the prior's mean (the
   // tilt priors centre on their sum).
   kStanceTilt = 12,
-  kNumGlobals = 13
+  // The lower toe's height over the floor (the toes' floor prior; the
+  // toe's point differs between skeletons and trackers).
+  kToeFloor = 13,
+  kNumGlobals = 14
 };
 // kFloor: the stance ankle's height offset in the window (uneven or sloping floors).
 enum WindowIndex { kHeading = 0, kTiltLeft = 1, kTiltRight = 2, kYawLeft = 3, kYawRight = 4, kFloor = 5, kNumWindow = 6 };
@@ -521,6 +524,33 @@ T AnkleHeight(const T* mid, const T* leg, const T* wa, const T* wb, double w, co
   return mid[1] + sign * glob[kHalfWidth] * sin(mid[kPelvisRoll]) -
          cos(tilt) * (thigh * cos(leg[0]) + shank * cos(T(leg[0] - leg[1])));
 }
+
+// The height of leg `side`'s toe.
+template <typename T>
+T ToeHeight(const T* mid, const T* leg, const T* toe, const T* wa, const T* wb, double w, const T* glob, int side) {
+  const Frame<T> fr = LegFrame(mid, wa, wb, w, side);
+  const Vec3<T> ankle = Ankle(Knee(Hip(mid, fr, glob, side), fr, leg, glob), fr, leg, glob);
+  return ankle[1] + FootDirection(fr, toe[0], glob, side)[1] * glob[kToeLength];
+}
+
+// The lower toe stands on the floor at its own height over it, as the lower
+// ankle (FloorCost): late in stance the heel rises and the ankle with it,
+// the toe stays.
+struct ToeFloor {
+  double w;
+  double inv_sigma;
+  double inv_sigma_below;
+  template <typename T>
+  bool operator()(const T* mid, const T* leg_l, const T* leg_r, const T* toe_l, const T* toe_r, const T* wa,
+                  const T* wb, const T* glob, T* r) const {
+    const T y[2] = {ToeHeight(mid, leg_l, toe_l, wa, wb, w, glob, 0), ToeHeight(mid, leg_r, toe_r, wa, wb, w, glob, 1)};
+    const T low = y[0] < y[1] ? y[0] : y[1];
+    const T floor = (1.0 - w) * wa[kFloor] + w * wb[kFloor];
+    const T above = low - glob[kToeFloor] - floor;
+    r[0] = above * (above < 0.0 ? inv_sigma_below : inv_sigma);
+    return true;
+  }
+};
 
 struct FloorCost {
   double w;

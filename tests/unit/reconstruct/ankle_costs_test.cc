@@ -39,8 +39,8 @@ std::vector<double> Window(std::mt19937& rng) {
 }
 // One value per GlobalIndex entry (splays and a moving belt included, so
 // their derivatives are compared too); the block is kNumGlobals long.
-static_assert(kNumGlobals == 13, "give the new global a test value");
-const std::vector<double> kGlobals = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15, 0.2, 0.15, 0.3, -0.1, 0.04};
+static_assert(kNumGlobals == 14, "give the new global a test value");
+const std::vector<double> kGlobals = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15, 0.2, 0.15, 0.3, -0.1, 0.04, 0.05};
 
 TEST(AnkleCosts, AnkleSlipMatchesAutodiff) {
   for (int side : {0, 1}) {
@@ -83,6 +83,40 @@ TEST(AnkleCosts, AnkleFloorMatchesAutodiffWhicheverLegIsLowerAboveOrBelowTheLeve
     double r = 0;
     ASSERT_TRUE(narrow.Evaluate(x.pointers().data(), &r, nullptr));
     EXPECT_NEAR(r, offset * (offset < 0 ? 80.0 : 25.0), 1e-9);
+  }
+  EXPECT_GT(lower_left, 0);
+  EXPECT_GT(lower_right, 0);
+  EXPECT_GT(below, 0);
+  EXPECT_GT(above, 0);
+}
+
+TEST(AnkleCosts, ToeFloorMatchesAutodiffWhicheverToeIsLowerAboveOrBelowTheLevel) {
+  int lower_left = 0, lower_right = 0, below = 0, above = 0;
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const ToeFloor floor{0.6, 25.0, 50.0};
+    Params x{
+        {Mid(rng), Leg(rng), Leg(rng), {1.2 + 0.3 * u(rng)}, {1.2 + 0.3 * u(rng)}, Window(rng), Window(rng), kGlobals}};
+    x.blocks[5][kFloor] = 0.02;
+    x.blocks[6][kFloor] = -0.01;
+    const double* g = kGlobals.data();
+    const double yl = ToeHeight(x.blocks[0].data(), x.blocks[1].data(), x.blocks[3].data(), x.blocks[5].data(),
+                                x.blocks[6].data(), floor.w, g, 0);
+    const double yr = ToeHeight(x.blocks[0].data(), x.blocks[2].data(), x.blocks[4].data(), x.blocks[5].data(),
+                                x.blocks[6].data(), floor.w, g, 1);
+    ++(yl < yr ? lower_left : lower_right);
+    const double level = 0.4 * 0.02 + 0.6 * -0.01;
+    const double offset = seed % 3 == 0 ? 0.03 : -0.03;  // Toe above (+) or below (-) its height over the level.
+    x.blocks[7][kToeFloor] = std::min(yl, yr) - level - offset;
+    ++(offset < 0 ? below : above);
+    ceres::AutoDiffCostFunction<ToeFloor, 1, kNumMid, 2, 2, 1, 1, kNumWindow, kNumWindow, kNumGlobals> reference(
+        new ToeFloor(floor));
+    ToeFloorCost narrow(floor);
+    ExpectSameAsReference(reference, narrow, x.pointers());
+    double r = 0;
+    ASSERT_TRUE(narrow.Evaluate(x.pointers().data(), &r, nullptr));
+    EXPECT_NEAR(r, offset * (offset < 0 ? 50.0 : 25.0), 1e-9);
   }
   EXPECT_GT(lower_left, 0);
   EXPECT_GT(lower_right, 0);

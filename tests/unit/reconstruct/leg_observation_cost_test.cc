@@ -32,8 +32,8 @@ void Compare(int side, unsigned seed) {
   std::vector<double> mid = {0.2 * u(rng), 0.9 + 0.1 * u(rng), 0.3 * u(rng), 0.1 * u(rng), 0.05 * u(rng)};
   std::vector<double> leg = {0.4 * u(rng), 0.6 + 0.3 * u(rng)}, toe = {1.2 + 0.2 * u(rng)}, heel = {-0.6};
   std::vector<double> wa(kNumWindow), wb(kNumWindow),
-      glob = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15, 0.2, 0.15, 0.3, -0.1, 0.04};
-  static_assert(kNumGlobals == 13, "give the new global a test value");
+      glob = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15, 0.2, 0.15, 0.3, -0.1, 0.04, 0.05};
+  static_assert(kNumGlobals == 14, "give the new global a test value");
   for (int i = 0; i < kNumWindow; ++i) {
     wa[i] = 0.2 * u(rng);
     wb[i] = 0.2 * u(rng);

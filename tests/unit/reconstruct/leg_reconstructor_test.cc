@@ -336,14 +336,25 @@ TEST(RobustSolver, WalkingAwayFromTheCameraKeepsTheFeetPointingForwards) {
 
 // Seen from 30 deg off head-on nearly every frame is edge-on; there the foot
 // prior (near its median angle to the shank) is what keeps the joints in
-// place: MPJPE 31.7 mm without it, 28.9 with it.
+// place: MPJPE 31.7 mm without it, 28.9 with it, the toes' floor prior off.
+// With that on as well (the default) the walk comes to 15.3 mm (16.2
+// without the foot prior).
 TEST(RobustSolver, NearlyHeadOnTheFootPriorKeepsTheLegsInPlace) {
   // Measured on the SFU walk (on the CMU walks the prior neither helps nor hurts: +-1 mm).
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/sfu_nus_0005_Walking001.bvh");
   const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 30.0);
+  {
+    ReconstructionReport report;
+    auto est = SolveKnown(s, &report);
+    ASSERT_TRUE(est.ok()) << est.status().message();
+    auto e = Evaluate(s.truth, *est);
+    ASSERT_TRUE(e.ok());
+    EXPECT_LT(e->overall.mpjpe_mm, 20.0);
+  }
   double mpjpe_mm[2];
   for (int with : {0, 1}) {
     LegReconstructorOptions o;
+    o.toe_floor_sigma_m = 0;
     if (!with) o.foot_angle_sigma_deg = 0;
     ReconstructionReport report;
     auto est = SolveKnown(s, &report, o);
@@ -838,6 +849,41 @@ TEST(RobustSolver, AFloorThatRisesIsFollowed) {
   EXPECT_GT(rise_m(*est), rise_m(*held) + 0.01);
   EXPECT_LT(e->overall.mpjpe_mm, 35.0);
   EXPECT_LT(e->overall.mpjpe_mm + 8.0, h->overall.mpjpe_mm);
+}
+
+// The lower toe keeps its height over the floor: late in stance the heel
+// and the ankle rise, the toe stays (Bandai's toe joints: the lowest within
+// 42-48 mm of the floor, 5th to 95th percentile, on this walk). Held there
+// (LegReconstructorOptions::toe_floor_sigma_m) the fit's lowest toe is
+// steadier, and so is the walk's height along the view rays.
+TEST(RobustSolver, TheLowerToeKeepsItsHeightOverTheFloor) {
+  GAITLIFT_SKIP_WITHOUT_DATA("mocap/bandai_1_walk_normal_001.bvh");
+  synth::CameraPlacement place;
+  place.yaw_deg = 90;
+  place.camera_height_m = 1.8;
+  place.pitch_deg = 10;
+  place.distance_m = 6;
+  const Scene s = MakeScene("bandai_1_walk_normal_001.bvh", 1.0, place);
+  ASSERT_TRUE(s.tracks.has_joint[JointIndex(Joint::kLToe)]);
+  // The lowest toe's spread over the frames, 10th to 90th percentile.
+  const auto spread_m = [](const JointTrajectories3d& j) {
+    std::vector<double> low;
+    for (size_t f = 0; f < j.num_frames(); ++f)
+      low.push_back(std::min(j.at(f, Joint::kLToe).y(), j.at(f, Joint::kRToe).y()));
+    std::sort(low.begin(), low.end());
+    return low[low.size() * 9 / 10] - low[low.size() / 10];
+  };
+  LegReconstructorOptions off;
+  off.toe_floor_sigma_m = 0;
+  ReconstructionReport report, off_report;
+  auto est = SolveKnown(s, &report), free = SolveKnown(s, &off_report, off);
+  ASSERT_TRUE(est.ok() && free.ok());
+  auto e = Evaluate(s.truth, *est), h = Evaluate(s.truth, *free);
+  ASSERT_TRUE(e.ok() && h.ok());
+  // Measured: the truth's spread 2.3 mm, the fit's 9.7 (11.6 with the toes
+  // free); MPJPE 22.8 mm against 23.3.
+  EXPECT_LT(spread_m(*est) + 0.001, spread_m(*free));
+  EXPECT_LT(e->overall.mpjpe_mm, h->overall.mpjpe_mm);
 }
 
 }  // namespace
