@@ -179,6 +179,7 @@ py::dict ReportDict(const reconstruct::ReconstructionReport& r, const cli::Solve
   d["thigh_m"] = r.thigh_m;
   d["shank_m"] = r.shank_m;
   d["pelvis_width_m"] = r.pelvis_width_m;
+  d["floor_rise_m"] = r.floor_rise_m;
   d["metric"] = r.metric;
   d["scale_source"] = r.scale_source;
   d["world_source"] = r.world_source;

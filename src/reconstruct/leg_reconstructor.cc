@@ -101,6 +101,11 @@ std::string ReconstructionReport::BriefReport() const {
   s += "  limbs: thigh " + FormatFixed(thigh_m, 4) + unit + ", shank " + FormatFixed(shank_m, 4) + unit +
        ", pelvis " + FormatFixed(pelvis_width_m, 4) + unit + "; scale from " + scale_source + "; world from " +
        world_source + "\n";
+  if (std::abs(floor_rise_m) >= LegReconstructorOptions::kSlopedFloorRiseM) {
+    s += "  floor: the floor found " + std::string(floor_rise_m > 0 ? "rises " : "falls ") +
+         FormatFixed(100.0 * std::abs(floor_rise_m), 1) +
+         " cm over the walk (a ramp or a sloping floor, or the camera's extrinsics tilted)\n";
+  }
   s += "  time " + FormatFixed(seconds, 3) + " s (" +
        FormatFixed(seconds > 0 ? static_cast<double>(frames) / seconds : 0.0, 0) + " frames/s); " + message;
   return s;

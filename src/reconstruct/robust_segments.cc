@@ -265,6 +265,11 @@ StatusOr<JointTrajectories3d> SolveRobust(const SolverInput& in, const LegRecons
   for (const ReconstructionReport& r : reports) pelvis.push_back(r.pelvis_width_m);
   std::nth_element(pelvis.begin(), pelvis.begin() + static_cast<long>(pelvis.size() / 2), pelvis.end());
   report->pelvis_width_m = pelvis[pelvis.size() / 2];  // The segments' median.
+  for (const ReconstructionReport& r : reports) {
+    if (std::isfinite(r.floor_rise_m) && !(std::abs(r.floor_rise_m) <= std::abs(report->floor_rise_m))) {
+      report->floor_rise_m = r.floor_rise_m;
+    }
+  }
   report->message = std::to_string(segs.size()) + " segments of up to " + std::to_string(length) + " frames (" +
                     std::to_string(overlap) + " overlapping), solved on " + std::to_string(threads) + " threads; " +
                     reports[0].message;

@@ -1659,6 +1659,7 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
   report->thigh_m = s.glob[model::kScale] * s.glob[model::kThighRatio];
   report->shank_m = s.glob[model::kScale] * (1 - s.glob[model::kThighRatio]);
   report->pelvis_width_m = 2 * s.glob[model::kHalfWidth];
+  report->floor_rise_m = known_lengths_ && in_.world_from_extrinsics ? FloorRise(s) : kNaN;
   report->windows = static_cast<size_t>(win_.count);
   return out;
 }

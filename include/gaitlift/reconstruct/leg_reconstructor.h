@@ -175,6 +175,9 @@ struct ReconstructionReport {
   double camera_height_m = kNaN;      // Without extrinsics: the level camera's height over the floor found.
   double thigh_m = 0.0, shank_m = 0.0;     // Limb lengths used or found (normalised units if normalised).
   double pelvis_width_m = 0.0;
+  // Known lengths with extrinsics: how far the floor the fit found rises over
+  // the walk (a line through its windows' levels; segments: the largest).
+  double floor_rise_m = kNaN;
   bool metric = false;                // Output in metres (else normalised, leg length 1).
   std::string scale_source;           // "given lengths", "height", "floor", "normalised".
   std::string world_source;           // "camera extrinsics" or "level camera assumed".

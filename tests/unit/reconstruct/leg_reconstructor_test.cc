@@ -847,6 +847,9 @@ TEST(RobustSolver, AFloorThatRisesIsFollowed) {
   // Measured: the truth rises 5.8 cm, the fit 3.2 (1.9 held level); MPJPE
   // 29.7 mm against 43.7 held level.
   EXPECT_GT(rise_m(*est), rise_m(*held) + 0.01);
+  // The report says so (the windows' levels: 2.4 cm).
+  EXPECT_GT(report.floor_rise_m, LegReconstructorOptions::kSlopedFloorRiseM);
+  EXPECT_NE(report.BriefReport().find("the floor found rises"), std::string::npos) << report.BriefReport();
   EXPECT_LT(e->overall.mpjpe_mm, 35.0);
   EXPECT_LT(e->overall.mpjpe_mm + 8.0, h->overall.mpjpe_mm);
 }
