@@ -46,9 +46,6 @@ Status LegReconstructorOptions::Validate() const {
                                                    {"--prior-pelvis-accel", pelvis_accel_rad_s2},
                                                    {"--prior-floor-m", floor_sigma_m},
                                                    {"--prior-floor-level-m", floor_level_m}};
-  if (!(toe_floor_sigma_m >= 0) || !std::isfinite(toe_floor_sigma_m)) {
-    return InvalidArgument("--prior-toe-floor-m: must be a number >= 0 (0 = off)");
-  }
   for (const auto& [flag, v] : sigmas) {
     if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(std::string(flag) + ": must be a number > 0");
   }
@@ -56,6 +53,9 @@ Status LegReconstructorOptions::Validate() const {
        {std::pair{"--prior-hip-accel", hip_accel_m_s2}, {"--prior-floor-change-m", floor_change_m}}) {
     if (!(v >= 0) || !std::isfinite(v))
       return InvalidArgument(std::string(flag) + ": must be a number >= 0 (0 = default)");
+  }
+  if (!(toe_floor_sigma_m >= 0) || !std::isfinite(toe_floor_sigma_m)) {
+    return InvalidArgument("--prior-toe-floor-m: must be a number >= 0 (0 = off)");
   }
   if (!(std::abs(stance_tilt_deg) <= 30)) return InvalidArgument("--prior-stance-tilt-deg: must be between -30 and 30");
   if (!(walk_stance_deg >= 0) || !std::isfinite(walk_stance_deg)) {

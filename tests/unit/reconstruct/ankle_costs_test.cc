@@ -56,42 +56,61 @@ TEST(AnkleCosts, AnkleSlipMatchesAutodiff) {
   }
 }
 
+// The floor costs' branches: which side's point is the lower, and that point
+// above or below its height over the windows' level; each must occur.
+struct FloorBranches {
+  static constexpr double kLevel = 0.4 * 0.02 + 0.6 * -0.01;  // The windows' floors 0.02 / -0.01 at w 0.6.
+  int lower[2] = {0, 0}, below = 0, above = 0;
+  // The height global that puts the lower of yl, yr `offset` over the level.
+  double Place(double yl, double yr, double offset) {
+    ++lower[yl < yr ? 0 : 1];
+    ++(offset < 0 ? below : above);
+    return std::min(yl, yr) - kLevel - offset;
+  }
+  void ExpectAllSeen() const {
+    EXPECT_GT(lower[0], 0);
+    EXPECT_GT(lower[1], 0);
+    EXPECT_GT(below, 0);
+    EXPECT_GT(above, 0);
+  }
+};
+
+// The narrow cost's Jacobians are autodiff's, and its residual is the offset
+// over the sigma of its side.
+void ExpectFloorCost(const ceres::CostFunction& reference, const ceres::CostFunction& narrow, const Params& x,
+                     double offset, double inv_sigma, double inv_sigma_below) {
+  ExpectSameAsReference(reference, narrow, x.pointers());
+  double r = 0;
+  ASSERT_TRUE(narrow.Evaluate(x.pointers().data(), &r, nullptr));
+  EXPECT_NEAR(r, offset * (offset < 0 ? inv_sigma_below : inv_sigma), 1e-9);
+}
+
 TEST(AnkleCosts, AnkleFloorMatchesAutodiffWhicheverLegIsLowerAboveOrBelowTheLevel) {
-  int lower_left = 0, lower_right = 0, below = 0, above = 0;
+  FloorBranches seen;
   for (unsigned seed = 1; seed <= 12; ++seed) {
     std::mt19937 rng(seed);
     const FloorCost floor{0.6, 25.0, 80.0};
     Params x{{Mid(rng), Leg(rng), Leg(rng), Window(rng), Window(rng), kGlobals}};
     x.blocks[3][kFloor] = 0.02;
     x.blocks[4][kFloor] = -0.01;
-    // Which leg is lower, and the level 3 cm under or over it: all four must occur.
     const Frame<double> fl = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 0);
     const Frame<double> fr = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 1);
     const double yl = Ankle(Knee(Hip(x.blocks[0].data(), fl, kGlobals.data(), 0), fl, x.blocks[1].data(), kGlobals.data()),
                             fl, x.blocks[1].data(), kGlobals.data())[1];
-    const double yr = Ankle(Knee(Hip(x.blocks[0].data(), fr, kGlobals.data(), 1), fr, x.blocks[2].data(), kGlobals.data()),
-                            fr, x.blocks[2].data(), kGlobals.data())[1];
-    ++(yl < yr ? lower_left : lower_right);
-    const double level = 0.4 * 0.02 + 0.6 * -0.01;
+    const double yr =
+        Ankle(Knee(Hip(x.blocks[0].data(), fr, kGlobals.data(), 1), fr, x.blocks[2].data(), kGlobals.data()), fr,
+              x.blocks[2].data(), kGlobals.data())[1];
     const double offset = seed % 3 == 0 ? 0.03 : -0.03;  // Ankle above (+) or below (-) the level.
-    x.blocks[5][kAnkleHeight] = std::min(yl, yr) - level - offset;
-    ++(offset < 0 ? below : above);
+    x.blocks[5][kAnkleHeight] = seen.Place(yl, yr, offset);
     ceres::AutoDiffCostFunction<FloorCost, 1, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> reference(
         new FloorCost(floor));
-    AnkleFloorCost narrow(floor);
-    ExpectSameAsReference(reference, narrow, x.pointers());
-    double r = 0;
-    ASSERT_TRUE(narrow.Evaluate(x.pointers().data(), &r, nullptr));
-    EXPECT_NEAR(r, offset * (offset < 0 ? 80.0 : 25.0), 1e-9);
+    ExpectFloorCost(reference, AnkleFloorCost(floor), x, offset, 25.0, 80.0);
   }
-  EXPECT_GT(lower_left, 0);
-  EXPECT_GT(lower_right, 0);
-  EXPECT_GT(below, 0);
-  EXPECT_GT(above, 0);
+  seen.ExpectAllSeen();
 }
 
 TEST(AnkleCosts, ToeFloorMatchesAutodiffWhicheverToeIsLowerAboveOrBelowTheLevel) {
-  int lower_left = 0, lower_right = 0, below = 0, above = 0;
+  FloorBranches seen;
   for (unsigned seed = 1; seed <= 12; ++seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -105,23 +124,13 @@ TEST(AnkleCosts, ToeFloorMatchesAutodiffWhicheverToeIsLowerAboveOrBelowTheLevel)
                                 x.blocks[6].data(), floor.w, g, 0);
     const double yr = ToeHeight(x.blocks[0].data(), x.blocks[2].data(), x.blocks[4].data(), x.blocks[5].data(),
                                 x.blocks[6].data(), floor.w, g, 1);
-    ++(yl < yr ? lower_left : lower_right);
-    const double level = 0.4 * 0.02 + 0.6 * -0.01;
     const double offset = seed % 3 == 0 ? 0.03 : -0.03;  // Toe above (+) or below (-) its height over the level.
-    x.blocks[7][kToeFloor] = std::min(yl, yr) - level - offset;
-    ++(offset < 0 ? below : above);
+    x.blocks[7][kToeFloor] = seen.Place(yl, yr, offset);
     ceres::AutoDiffCostFunction<ToeFloor, 1, kNumMid, 2, 2, 1, 1, kNumWindow, kNumWindow, kNumGlobals> reference(
         new ToeFloor(floor));
-    ToeFloorCost narrow(floor);
-    ExpectSameAsReference(reference, narrow, x.pointers());
-    double r = 0;
-    ASSERT_TRUE(narrow.Evaluate(x.pointers().data(), &r, nullptr));
-    EXPECT_NEAR(r, offset * (offset < 0 ? 50.0 : 25.0), 1e-9);
+    ExpectFloorCost(reference, ToeFloorCost(floor), x, offset, 25.0, 50.0);
   }
-  EXPECT_GT(lower_left, 0);
-  EXPECT_GT(lower_right, 0);
-  EXPECT_GT(below, 0);
-  EXPECT_GT(above, 0);
+  seen.ExpectAllSeen();
 }
 
 TEST(AnkleCosts, HipPendulumMatchesAutodiffInSingleAndDoubleSupportAndWithout) {

@@ -343,26 +343,21 @@ TEST(RobustSolver, NearlyHeadOnTheFootPriorKeepsTheLegsInPlace) {
   // Measured on the SFU walk (on the CMU walks the prior neither helps nor hurts: +-1 mm).
   GAITLIFT_SKIP_WITHOUT_DATA("mocap/sfu_nus_0005_Walking001.bvh");
   const Scene s = MakeScene("sfu_nus_0005_Walking001.bvh", 1.0, 30.0);
-  {
-    ReconstructionReport report;
-    auto est = SolveKnown(s, &report);
-    ASSERT_TRUE(est.ok()) << est.status().message();
-    auto e = Evaluate(s.truth, *est);
-    ASSERT_TRUE(e.ok());
-    EXPECT_LT(e->overall.mpjpe_mm, 20.0);
-  }
-  double mpjpe_mm[2];
-  for (int with : {0, 1}) {
+  // [0] without the foot prior, [1] with it, both with the toes' floor prior
+  // off; [2] the defaults.
+  double mpjpe_mm[3];
+  for (int k : {0, 1, 2}) {
     LegReconstructorOptions o;
-    o.toe_floor_sigma_m = 0;
-    if (!with) o.foot_angle_sigma_deg = 0;
+    if (k < 2) o.toe_floor_sigma_m = 0;
+    if (k == 0) o.foot_angle_sigma_deg = 0;
     ReconstructionReport report;
     auto est = SolveKnown(s, &report, o);
     ASSERT_TRUE(est.ok()) << est.status().message();
     auto e = Evaluate(s.truth, *est);
     ASSERT_TRUE(e.ok());
-    mpjpe_mm[with] = e->overall.mpjpe_mm;
+    mpjpe_mm[k] = e->overall.mpjpe_mm;
   }
+  EXPECT_LT(mpjpe_mm[2], 20.0);
   EXPECT_LT(mpjpe_mm[1], 30.0);
   EXPECT_GT(mpjpe_mm[0] - mpjpe_mm[1], 2.0) << mpjpe_mm[0] << " without the prior, " << mpjpe_mm[1] << " with it";
 }
