@@ -153,8 +153,8 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str()
       ->group(adv);
   sub->add_option("--prior-stance-tilt-deg", a->options.stance_tilt_deg,
-                  "In single support the stance leg's tilt further in than the swing leg's, degrees (the hip over the "
-                  "foot; 0 off)")
+                  "In single support the stance leg's tilt further in than the swing leg's, degrees, frame by frame "
+                  "(the hip over the foot; smoothed over 0.25 s; 0 off)")
       ->capture_default_str()
       ->group(adv);
   sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg,

@@ -71,6 +71,13 @@ constexpr double kHipOrderPx = 10.0;
 constexpr double kGravity = 9.81;  // m/s^2
 constexpr double kMaxLeanRad = DegToRad(15.0);
 constexpr double kLeanMinTravelM = 0.15;  // In half a second: slower walkers are not taken to lean.
+// The stance legs' parting (FindSway) is smoothed over this much either side
+// of a frame, a triangle: single support lasts ~0.4 s (docs/benchmarks.md,
+// "The pelvis sways frame by frame").
+constexpr double kSwaySmoothingS = 0.25;
+// The parting's 1 sigma about --prior-stance-tilt-deg (in the mocap's single
+// support the stance leg tilts 3.3-7.5 deg further in than the swing leg).
+constexpr double kSwaySigmaDeg = 3.0;
 // Normalised units (leg length 1) in metres, for physical rates: an average leg.
 constexpr double kLegPerUnitM = 0.87;
 constexpr double kAverageHeightM = 1.75;  // An average adult: the free scale's start.
@@ -149,6 +156,7 @@ struct State {
   std::vector<std::array<double, kW>> win;
   std::array<double, model::kNumGlobals> glob{};  // Toe-out starts at 0.
   std::vector<unsigned char> stance[2];           // Per frame: the ankle is taken to stand (from the previous stage).
+  std::vector<double> alone;                      // Per frame: +1 the left leg stands alone, -1 the right (FindSway).
   int period = 0;                                 // Gait cycle in frames (0: not periodic enough to use).
   double thigh_sum_rad = kThighSumRad;             // The thighs' mean posture (sum of their angles).
   double foot_to_shank_rad[2] = {kNaN, kNaN};      // Toe, heel: the median angle to the shank where well seen,
@@ -246,8 +254,7 @@ class RobustSolver {
   // least 2 s): walking in place, on a treadmill.
   bool InPlace(const State& s) const;
   // Each window's lean into its turn, atan(speed x turn rate / g), from the
-  // mid-hip's path half a second either side of the window's centre, and
-  // the legs parting over a stance foot (--prior-stance-tilt-deg).
+  // mid-hip's path half a second either side of the window's centre.
   std::vector<double> Leans(const State& s) const;
   // Stage 0: the gross pose with the feet left out and stiff priors; stage 1: everything.
   double BuildAndSolve(State* s, ReconstructionReport* report, int stage, int max_iterations = 0);
@@ -306,6 +313,14 @@ class RobustSolver {
   // Marks the stance ankles of the current estimate: the lower ankle of a
   // frame (and both in double support), kept where it lasts >= 3 frames.
   void FindStance(State* s) const;
+  // Where one leg stands alone, frame by frame, from the stance found: the
+  // legs part there by the sway global (--prior-stance-tilt-deg).
+  void FindSway(State* s) const;
+  bool SwayFree() const { return o_.stance_tilt_deg != 0.0 && in_.legs[0] && in_.legs[1]; }
+  // Where frame f lies between its windows, with the state's sway.
+  model::Blend At(const State& s, int f) const {
+    return s.alone.empty() ? model::Blend(win_.Weight(f)) : model::Blend(win_.Weight(f), s.alone[f]);
+  }
   // A knee the estimate bends forwards by more than kForwardKneeDeg is put
   // at the mirror image of its shank about the view ray (seen nearly
   // edge-on the two look alike, and the fit cannot pass between them: the
@@ -405,6 +420,10 @@ void RobustSolver::Initialise() {
   s.glob[model::kHeelLength] = kHeelPerLeg * leg_;
   s.glob[model::kAnkleHeight] = kAnkleHeightPerLeg * leg_;
   s.glob[model::kStanceTilt] = 0.0;
+  // The sway starts at none, where stage 0 (which has none) leaves the legs:
+  // started at its prior's centre, a head-on walk (the legs' parting in full
+  // view) went to another minimum, 62 -> 81 mm.
+  s.glob[model::kSway] = 0.0;
   s.glob[model::kToeFloor] = kToeFloorPerLeg * leg_;  // Found again where it is used (AddFloor).
   if (floor_scale_) {
     // Start from an average adult (1.75 m): the floor decides the rest.
@@ -587,8 +606,8 @@ int RobustSolver::InitialiseAngles(State* s, bool feet_only) const {
     std::vector<unsigned char> edge(n_, 0);
     std::vector<EdgeOnLegFrame> edge_frames(feet_only ? 0 : n_);
     for (int f = 0; f < n_; ++f) {
-      const double w = win_.Weight(f);
-      const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(), s->win[win_.Next(f)].data(), w, side);
+      const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
+                                               s->win[win_.Next(f)].data(), At(*s, f), s->glob.data(), side);
       const Eigen::Vector3d hip = model::Hip(s->mid[f].data(), fr, s->glob.data(), side);
       auto on_plane = [&](Joint j, Eigen::Vector3d* p) {
         if (!Obs(f, j)) return false;
@@ -772,7 +791,7 @@ void RobustSolver::FindStance(State* s) const {
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
       const Frame<double> fr = model::LegFrame(s->mid[f].data(), s->win[win_.Index(f)].data(),
-                                               s->win[win_.Next(f)].data(), win_.Weight(f), side);
+                                               s->win[win_.Next(f)].data(), At(*s, f), s->glob.data(), side);
       const Eigen::Vector3d hip = model::Hip(s->mid[f].data(), fr, s->glob.data(), side);
       const Eigen::Vector3d knee = model::Knee(hip, fr, s->leg[side][f].data(), s->glob.data());
       y[side][f] = model::Ankle(knee, fr, s->leg[side][f].data(), s->glob.data()).y();
@@ -794,16 +813,39 @@ void RobustSolver::FindStance(State* s) const {
   }
 }
 
+void RobustSolver::FindSway(State* s) const {
+  s->alone.clear();
+  if (!SwayFree() || static_cast<int>(s->stance[0].size()) != n_ || static_cast<int>(s->stance[1].size()) != n_) {
+    return;
+  }
+  // Smoothed: the pelvis sways smoothly from one foot to the other.
+  std::vector<double> alone(n_);
+  for (int f = 0; f < n_; ++f) {
+    alone[f] = (s->stance[0][f] && !s->stance[1][f] ? 1.0 : 0.0) - (s->stance[1][f] && !s->stance[0][f] ? 1.0 : 0.0);
+  }
+  const int h = static_cast<int>(std::lround(kSwaySmoothingS * in_.fps));
+  s->alone.resize(n_);
+  for (int f = 0; f < n_; ++f) {
+    double sum = 0, weights = 0;
+    for (int g = std::max(0, f - h); g <= std::min(n_ - 1, f + h); ++g) {
+      const double w = 1.0 - std::abs(g - f) / (h + 1.0);
+      sum += w * alone[g];
+      weights += w;
+    }
+    s->alone[f] = sum / weights;
+  }
+}
+
 double RobustSolver::EdgeOnAt(const State& s, int f, int side) const {
   const Frame<double> fr = model::LegFrame(s.mid[f].data(), s.win[win_.Index(f)].data(), s.win[win_.Next(f)].data(),
-                                           win_.Weight(f), side);
+                                           At(s, f), s.glob.data(), side);
   return EdgeOn((Eigen::Vector3d(s.mid[f][0], s.mid[f][1], s.mid[f][2]) - centre_).normalized(), fr);
 }
 
 double RobustSolver::MirroredFlexion(const State& s, int side, int f) const {
   const std::array<double, 2>& leg = s.leg[side][f];
-  const Frame<double> fr = model::LegFrame(s.mid[f].data(), s.win[win_.Index(f)].data(),
-                                           s.win[win_.Next(f)].data(), win_.Weight(f), side);
+  const Frame<double> fr = model::LegFrame(s.mid[f].data(), s.win[win_.Index(f)].data(), s.win[win_.Next(f)].data(),
+                                           At(s, f), s.glob.data(), side);
   const Eigen::Vector3d hip = model::Hip(s.mid[f].data(), fr, s.glob.data(), side);
   const Eigen::Vector3d knee = model::Knee(hip, fr, leg.data(), s.glob.data());
   // Only where the leg plane is seen within ~50 deg of edge-on; from the
@@ -893,24 +935,6 @@ std::vector<double> RobustSolver::Leans(const State& s) const {
     const double speed = 0.5 * (d1 + d2) / seconds;
     lean[k] = std::clamp(std::atan(speed * turn / kGravity), -kMaxLeanRad, kMaxLeanRad);
   }
-  // In single support the stance leg tilts further in than the swing leg
-  // (the hip over the foot): each window's legs part by that, in proportion
-  // to how much more of the window the left leg stands alone than the right
-  // (the windows' interpolation weights; the previous stage's stance).
-  const double half_rad = 0.5 * DegToRad(o_.stance_tilt_deg);
-  if (half_rad != 0.0 && static_cast<int>(s.stance[0].size()) == n_ && static_cast<int>(s.stance[1].size()) == n_) {
-    for (int k = 0; k < win_.count; ++k) {
-      const int c = k * win_.step;
-      double sum = 0, weights = 0;
-      for (int f = std::max(0, c - win_.step + 1); f < std::min(n_, c + win_.step); ++f) {
-        const double w = 1.0 - std::abs(f - c) / static_cast<double>(win_.step);
-        const bool left = s.stance[0][f] && !s.stance[1][f], right = s.stance[1][f] && !s.stance[0][f];
-        sum += w * ((left ? 1.0 : 0.0) - (right ? 1.0 : 0.0));
-        weights += w;
-      }
-      if (weights > 0) lean[k] += half_rad * sum / weights;
-    }
-  }
   return lean;
 }
 
@@ -954,7 +978,7 @@ size_t RobustSolver::AddObservations(const Build& b) const {
       const LegJoints lj = LegOf(static_cast<Side>(side));
       const Joint points[model::kNumLegPoints] = {lj.hip, lj.knee, lj.ankle, lj.toe, lj.heel};
       const bool wanted[model::kNumLegPoints] = {true, true, true, use_toe, use_heel};
-      model::LegPoints o{&cam_, win_.Weight(f), side, inv_px, cauchy_c * cauchy_c, {}, {}, kFootPointWeight};
+      model::LegPoints o{&cam_, At(*s, f), side, inv_px, cauchy_c * cauchy_c, {}, {}, kFootPointWeight};
       int seen = 0;
       for (int k = 0; k < model::kNumLegPoints; ++k) {
         o.seen[k] = wanted[k] && Obs(f, points[k]);
@@ -1011,7 +1035,7 @@ void RobustSolver::AddSmoothness(const Build& b) const {
       const double share[2] = {standing > 0 ? s->stance[0][f] / static_cast<double>(standing) : 0.0,
                                standing > 0 ? s->stance[1][f] / static_cast<double>(standing) : 0.0};
       problem.AddResidualBlock(
-          new model::HipPendulumCost(model::HipPendulum{{share[0], share[1]}, win_.Weight(f), k_dt2, inv_mid}), nullptr,
+          new model::HipPendulumCost(model::HipPendulum{{share[0], share[1]}, At(*s, f), k_dt2, inv_mid}), nullptr,
           s->mid[f - 1].data(), s->mid[f].data(), s->mid[f + 1].data(), s->leg[0][f].data(), s->leg[1][f].data(),
           s->win[win_.Index(f)].data(), s->win[win_.Next(f)].data(), s->glob.data());
     }
@@ -1095,11 +1119,12 @@ void RobustSolver::AddStanceSlip(const Build& b) const {
         const bool stands = s->stance[side][f] && s->stance[side][f + gap];
         if (!stands && !in_.segment_of_many) continue;
         const int ka = win_.Index(f);
-        const double w0 = win_.Weight(f), w1 = static_cast<double>(f + gap - ka * win_.step) / win_.step;
+        const double w1 = static_cast<double>(f + gap - ka * win_.step) / win_.step;
         if (w1 > 1.0) continue;
+        const model::Blend later = s->alone.empty() ? model::Blend(w1) : model::Blend(w1, s->alone[f + gap]);
         problem.AddResidualBlock(
-            new model::AnkleSlipCost(model::AnkleSlip{w0, w1, side, stands ? inv_slip : 0.0, gap * dt}), slip_loss,
-            s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(), s->leg[side][f + gap].data(),
+            new model::AnkleSlipCost(model::AnkleSlip{At(*s, f), later, side, stands ? inv_slip : 0.0, gap * dt}),
+            slip_loss, s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(), s->leg[side][f + gap].data(),
             s->win[ka].data(), s->win[ka + 1].data(), glob);
       }
     }
@@ -1316,6 +1341,15 @@ void RobustSolver::AddStanceWidth(const Build& b) const {
                                  model::kStanceTilt, 0.0, OnceWeight() / DegToRad(o_.walk_stance_deg)}),
                              nullptr, s->glob.data());
   }
+  // The legs' parting over a stance foot: found where the images show it
+  // (the legs' planes face the camera), held near --prior-stance-tilt-deg
+  // where they do not (side on, the pelvis's sway runs along the view rays).
+  if (!s->alone.empty()) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<model::GlobalPrior, 1, kG>(new model::GlobalPrior{
+            model::kSway, 0.5 * DegToRad(o_.stance_tilt_deg), OnceWeight() / DegToRad(0.5 * kSwaySigmaDeg)}),
+        nullptr, s->glob.data());
+  }
 }
 
 void RobustSolver::AddTravelHeading(const Build& b) const {
@@ -1410,9 +1444,8 @@ bool RobustSolver::AddFloor(const Build& b) const {
     for (int f = 0; f < n_; ++f) {
       const int ka = win_.Index(f), kb = win_.Next(f);
       problem.AddResidualBlock(
-          new model::AnkleFloorCost(model::FloorCost{win_.Weight(f), 1.0 / o_.floor_sigma_m, 1.0 / below_m}),
-          floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(), s->win[ka].data(), s->win[kb].data(),
-          glob);
+          new model::AnkleFloorCost(model::FloorCost{At(*s, f), 1.0 / o_.floor_sigma_m, 1.0 / below_m}), floor_loss,
+          s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(), s->win[ka].data(), s->win[kb].data(), glob);
     }
     if (ToeFloor(b)) {
       // The toe's height over the floor starts where the state puts it (its
@@ -1420,13 +1453,13 @@ bool RobustSolver::AddFloor(const Build& b) const {
       std::vector<double> over;
       for (int f = 0; f < n_; ++f) {
         const int ka = win_.Index(f), kb = win_.Next(f);
-        const double w = win_.Weight(f);
+        const model::Blend w = At(*s, f);
         double low = std::numeric_limits<double>::infinity();
         for (int side = 0; side < 2; ++side) {
           low = std::min(low, model::ToeHeight(s->mid[f].data(), s->leg[side][f].data(), &s->foot[side][0][f],
                                                s->win[ka].data(), s->win[kb].data(), w, glob, side));
         }
-        const double level = (1.0 - w) * s->win[ka][model::kFloor] + w * s->win[kb][model::kFloor];
+        const double level = w.Mix(s->win[ka][model::kFloor], s->win[kb][model::kFloor]);
         if (std::isfinite(low - level)) over.push_back(low - level);
       }
       if (!over.empty()) {
@@ -1435,10 +1468,10 @@ bool RobustSolver::AddFloor(const Build& b) const {
       }
       for (int f = 0; f < n_; ++f) {
         const int ka = win_.Index(f), kb = win_.Next(f);
-        problem.AddResidualBlock(new model::ToeFloorCost(model::ToeFloor{win_.Weight(f), 1.0 / o_.toe_floor_sigma_m,
-                                                                         2.0 / o_.toe_floor_sigma_m}),
-                                 floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(),
-                                 &s->foot[0][0][f], &s->foot[1][0][f], s->win[ka].data(), s->win[kb].data(), glob);
+        problem.AddResidualBlock(
+            new model::ToeFloorCost(model::ToeFloor{At(*s, f), 1.0 / o_.toe_floor_sigma_m, 2.0 / o_.toe_floor_sigma_m}),
+            floor_loss, s->mid[f].data(), s->leg[0][f].data(), s->leg[1][f].data(), &s->foot[0][0][f],
+            &s->foot[1][0][f], s->win[ka].data(), s->win[kb].data(), glob);
       }
     }
   }
@@ -1476,6 +1509,7 @@ void RobustSolver::FixWhatIsKnown(const Build& b, bool floor, bool belt) const {
     fixed.push_back(model::kBeltZ);
   }
   if (!WalkStanceFree(b.stage)) fixed.push_back(model::kStanceTilt);
+  if (s->alone.empty()) fixed.push_back(model::kSway);
   if (!(o_.splay_deg > 0)) {
     fixed.push_back(model::kSplayLeft);
     fixed.push_back(model::kSplayRight);
@@ -1592,7 +1626,7 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
   for (int f = 0; f < n_; ++f) {
     out.frames[f] = tr.frames[f];
     out.times_s[f] = tr.times_s[f];
-    const double w = win_.Weight(f);
+    const model::Blend w = At(s, f);
     const double* wa = s.win[win_.Index(f)].data();
     const double* wb = s.win[win_.Next(f)].data();
     out.at(f, Joint::kMidHip) = Eigen::Vector3d(s.mid[f][0], s.mid[f][1], s.mid[f][2]);
@@ -1601,7 +1635,7 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
     for (int side = 0; side < 2; ++side) {
       if (!in_.legs[side]) continue;
       const LegJoints lj = LegOf(static_cast<Side>(side));
-      const Frame<double> fr = model::LegFrame(s.mid[f].data(), wa, wb, w, side);
+      const Frame<double> fr = model::LegFrame(s.mid[f].data(), wa, wb, w, s.glob.data(), side);
       const Eigen::Vector3d hip = model::Hip(s.mid[f].data(), fr, s.glob.data(), side);
       const Eigen::Vector3d knee = model::Knee(hip, fr, s.leg[side][f].data(), s.glob.data());
       const Eigen::Vector3d ankle = model::Ankle(knee, fr, s.leg[side][f].data(), s.glob.data());
@@ -1613,7 +1647,7 @@ JointTrajectories3d RobustSolver::Output(const State& s, ReconstructionReport* r
       // toes were 5-9 cm under the floor with the ankles 6 cm above it). A one-sided floor prior on the toes in
       // the fit itself lifted the whole walker instead (ankles 13 cm up): not taken.
       const auto onto_floor = [&](Eigen::Vector3d p) {
-        const double level = (1.0 - w) * wa[model::kFloor] + w * wb[model::kFloor];
+        const double level = w.Mix(wa[model::kFloor], wb[model::kFloor]);
         if (!in_.world_from_extrinsics || p.y() >= level || ankle.y() <= level) return p;
         const Eigen::Vector3d d = p - ankle;
         Eigen::Vector2d across(d.x(), d.z());
@@ -1707,6 +1741,7 @@ StatusOr<JointTrajectories3d> RobustSolver::RunFromCoarse(const SegmentEnd& coar
     const double w = a == b ? 0.0 : std::min(1.0, at - a);
     for (int i = 0; i < kW; ++i) s.win[kf][i] = (1 - w) * c.win[a][i] + w * c.win[b][i];
   }
+  FindSway(&s);
   UseSharedLengths(&s);  // A probe's coarse pass found its own (SolveRobust).
   cycle_toward_state_ = true;
   BuildAndSolve(&state_, report, 1);
@@ -1781,6 +1816,7 @@ void RobustSolver::SolveFromStart(ReconstructionReport* report, int threads) {
     FindThighSum(&state_);
     InitialiseFeet(&state_);
     FindStance(&state_);
+    FindSway(&state_);
   }
   BuildAndSolve(&state_, report, 1);
 }

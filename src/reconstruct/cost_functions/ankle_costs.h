@@ -25,12 +25,14 @@ namespace gaitlift::reconstruct::model {
 struct AnkleChain {
   using Chain = LegChain<false>;
   Chain chain;
-  void Compute(const double* mid, const double* leg, const double* wa, const double* wb, double w, const double* glob,
-               int side) {
+  void Compute(const double* mid, const double* leg, const double* wa, const double* wb, const Blend& w,
+               const double* glob, int side) {
     double heading, psi, tilt;
-    WindowAngles(wa, wb, w, side, &heading, &psi, &tilt);
+    WindowAngles(wa, wb, w, glob, side, &heading, &psi, &tilt);
     chain.Compute(mid, leg, 0.0, 0.0, heading, psi, tilt, glob, side);
+    sway = w.Sway(side);
   }
+  double sway = 0.0;  // d tilt / d glob[kSway].
   const Eigen::Vector3d& ankle() const { return chain.p[2]; }
   // d ankle[axis] / d(slot).
   double D(int axis, int slot) const { return chain.d[2](axis, slot); }
@@ -44,6 +46,7 @@ struct AnkleChain {
     if (g == kHalfWidth) return D(axis, Chain::kGlob);
     if (g == kScale) return D(axis, Chain::kGlob + 1);
     if (g == kThighRatio) return D(axis, Chain::kGlob + 2);
+    if (g == kSway) return D(axis, Chain::kAngles + 2) * sway;
     return 0.0;
   }
 };
@@ -92,7 +95,7 @@ class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid,
         }
       }
     }
-    const double w[2] = {slip_.w0, slip_.w1};
+    const double w[2] = {slip_.w0.w, slip_.w1.w};
     for (int b = 0; b < 2; ++b) {  // Windows a, b.
       double* j = jacobians[4 + b];
       if (j == nullptr) continue;
@@ -140,10 +143,10 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
                             model::AnkleHeight(p[0], p[2], p[3], p[4], floor_.w, p[5], 1)
                         ? 0
                         : 1;  // The branch the autodiff form takes.
-    const double w = floor_.w;
+    const Blend& w = floor_.w;
     AnkleChain a;
     a.Compute(p[0], p[1 + low], p[3], p[4], w, p[5], low);
-    const double level = (1.0 - w) * p[3][kFloor] + w * p[4][kFloor];
+    const double level = w.Mix(p[3][kFloor], p[4][kFloor]);
     const double above = a.ankle()[1] - p[5][kAnkleHeight] - level;
     const double inv = above < 0.0 ? floor_.inv_sigma_below : floor_.inv_sigma;  // The branch the autodiff form takes.
     residuals[0] = above * inv;
@@ -158,7 +161,7 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
     for (int b = 0; b < 2; ++b) {
       double* j = jacobians[3 + b];
       if (j == nullptr) continue;
-      const double weight = b == 0 ? 1.0 - w : w;
+      const double weight = b == 0 ? 1.0 - w.w : w.w;
       for (int c = 0; c < kNumWindow; ++c) {
         j[c] = c == kFloor ? -inv * weight : inv * a.DWindow(1, c, weight, low);
       }
@@ -189,16 +192,16 @@ class ToeFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, 1, 
   bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
     if (jacobians == nullptr) return floor_(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], residuals);
     using Chain = LegChain<true>;
-    const double w = floor_.w;
+    const Blend& w = floor_.w;
     Chain c[2];
     for (int side = 0; side < 2; ++side) {
       double heading, psi, tilt;
-      WindowAngles(p[5], p[6], w, side, &heading, &psi, &tilt);
+      WindowAngles(p[5], p[6], w, p[7], side, &heading, &psi, &tilt);
       c[side].Compute(p[0], p[1 + side], p[3 + side][0], 0.0, heading, psi, tilt, p[7], side);
     }
     const int low = c[0].p[3][1] < c[1].p[3][1] ? 0 : 1;  // The branch the autodiff form takes.
     const auto D = [&](int slot) { return c[low].d[3](1, slot); };
-    const double level = (1.0 - w) * p[5][kFloor] + w * p[6][kFloor];
+    const double level = w.Mix(p[5][kFloor], p[6][kFloor]);
     const double above = c[low].p[3][1] - p[7][kToeFloor] - level;
     const double inv = above < 0.0 ? floor_.inv_sigma_below : floor_.inv_sigma;
     residuals[0] = above * inv;
@@ -214,7 +217,7 @@ class ToeFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, 1, 
     for (int b = 0; b < 2; ++b) {
       double* j = jacobians[5 + b];
       if (j == nullptr) continue;
-      const double weight = b == 0 ? 1.0 - w : w;
+      const double weight = b == 0 ? 1.0 - w.w : w.w;
       for (int k = 0; k < kNumWindow; ++k) {
         j[k] = k == kFloor ? -inv * weight
                            : inv * WindowDerivative(k, weight, low, D(Chain::kAngles), D(Chain::kAngles + 1),
@@ -229,6 +232,7 @@ class ToeFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, 1, 
       j[kToeLength] = inv * D(Chain::kGlob + 3);
       j[kToeOutLeft + low] = inv * D(Chain::kGlob + 5);
       j[kToeFloor] = -inv;
+      j[kSway] = inv * D(Chain::kAngles + 2) * w.Sway(low);
     }
     return true;
   }
@@ -261,7 +265,8 @@ class HipPendulumCost final
 
   bool Evaluate(const double* const* p, double* residuals, double** jacobians) const override {
     if (jacobians == nullptr) return pendulum_(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], residuals);
-    const double w = pendulum_.w, inv = pendulum_.inv_sigma;
+    const Blend& w = pendulum_.w;
+    const double inv = pendulum_.inv_sigma;
     constexpr int kAxes[2] = {0, 2};
     std::array<AnkleChain, 2> a;
     for (int side = 0; side < 2; ++side) {
@@ -312,7 +317,7 @@ class HipPendulumCost final
     for (int b = 0; b < 2; ++b) {
       double* j = jacobians[5 + b];
       if (j == nullptr) continue;
-      const double weight = b == 0 ? 1.0 - w : w;
+      const double weight = b == 0 ? 1.0 - w.w : w.w;
       for (int row = 0; row < 2; ++row) {
         for (int c = 0; c < kNumWindow; ++c) {
           j[row * kNumWindow + c] =

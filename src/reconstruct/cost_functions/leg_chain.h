@@ -25,8 +25,8 @@ constexpr uint32_t All(int n) { return (1u << n) - 1u; }
 constexpr uint32_t LegWindowEntries(int side) {
   return Bit(kHeading) | Bit(kTiltLeft + side) | Bit(kYawLeft + side);
 }
-// The globals a leg's hip, knee and ankle depend on.
-constexpr uint32_t kLegGlobals = Bit(kHalfWidth) | Bit(kScale) | Bit(kThighRatio);
+// The globals a leg's hip, knee and ankle depend on (the sway through the tilt).
+constexpr uint32_t kLegGlobals = Bit(kHalfWidth) | Bit(kScale) | Bit(kThighRatio) | Bit(kSway);
 
 // A derivative with respect to entry c of a heading window at interpolation
 // weight `weight` (WindowAngles), from those with respect to the frame's

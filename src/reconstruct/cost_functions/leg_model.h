@@ -45,7 +45,10 @@ enum GlobalIndex {
   // The lower toe's height over the floor (the toes' floor prior; the
   // toe's point differs between skeletons and trackers).
   kToeFloor = 13,
-  kNumGlobals = 14
+  // Half the legs' parting where one leg stands alone (radians): the stance
+  // leg's tilt goes in by it, the swing leg's out (Blend::alone says where).
+  kSway = 14,
+  kNumGlobals = 15
 };
 // kFloor: the stance ankle's height offset in the window (uneven or sloping floors).
 enum WindowIndex { kHeading = 0, kTiltLeft = 1, kTiltRight = 2, kYawLeft = 3, kYawRight = 4, kFloor = 5, kNumWindow = 6 };
@@ -80,19 +83,44 @@ Frame<T> FrameFromAngles(const T* mid, const T& heading, const T& psi, const T& 
   return f;
 }
 
-// The angles FrameFromAngles takes, at interpolation weight w between windows a and b.
+// Where a frame lies between its two heading windows a and b: the
+// interpolation weight w (0 at a, 1 at b), and whether one leg stands alone
+// (+1 the left, -1 the right, between where the pelvis sways from one foot
+// to the other; from the previous stage's stance): the legs' tilts then part
+// by the sway global, which alternates faster than the windows follow. A
+// plain weight has no sway.
+struct Blend {
+  double w = 0.0;
+  double alone = 0.0;
+  Blend() = default;
+  Blend(double weight) : w(weight) {}  // NOLINT(google-explicit-constructor): a weight is a blend without sway.
+  Blend(double weight, double stands_alone) : w(weight), alone(stands_alone) {}
+  template <typename T>
+  T Mix(const T& a, const T& b) const {
+    return (1.0 - w) * a + w * b;
+  }
+  // d tilt / d glob[kSway] of leg `side`: the stance leg's goes in.
+  double Sway(int side) const { return side == 0 ? -alone : alone; }
+  template <typename T>
+  T Tilt(const T* win_a, const T* win_b, const T* glob, int side) const {
+    return Mix(win_a[kTiltLeft + side], win_b[kTiltLeft + side]) + Sway(side) * glob[kSway];
+  }
+};
+
+// The angles FrameFromAngles takes, between windows a and b.
 template <typename T>
-void WindowAngles(const T* win_a, const T* win_b, double w, int side, T* heading, T* psi, T* tilt) {
-  *heading = (1.0 - w) * win_a[kHeading] + w * win_b[kHeading];
-  *psi = *heading + (1.0 - w) * win_a[kYawLeft + side] + w * win_b[kYawLeft + side];
-  *tilt = (1.0 - w) * win_a[kTiltLeft + side] + w * win_b[kTiltLeft + side];
+void WindowAngles(const T* win_a, const T* win_b, const Blend& w, const T* glob, int side, T* heading, T* psi,
+                  T* tilt) {
+  *heading = w.Mix(win_a[kHeading], win_b[kHeading]);
+  *psi = *heading + w.Mix(win_a[kYawLeft + side], win_b[kYawLeft + side]);
+  *tilt = w.Tilt(win_a, win_b, glob, side);
 }
 
-// Plane axes of leg `side` at interpolation weight w between windows a and b.
+// Plane axes of leg `side` between windows a and b.
 template <typename T>
-Frame<T> LegFrame(const T* mid, const T* win_a, const T* win_b, double w, int side) {
+Frame<T> LegFrame(const T* mid, const T* win_a, const T* win_b, const Blend& w, const T* glob, int side) {
   T heading, psi, tilt;
-  WindowAngles(win_a, win_b, w, side, &heading, &psi, &tilt);
+  WindowAngles(win_a, win_b, w, glob, side, &heading, &psi, &tilt);
   return FrameFromAngles(mid, heading, psi, tilt, side);
 }
 
@@ -170,7 +198,7 @@ enum LegPoint { kPointHip = 0, kPointKnee = 1, kPointAnkle = 2, kPointToe = 3, k
 
 struct LegPoints {
   const Pinhole* cam;
-  double w;  // Window interpolation weight.
+  Blend w;  // Where the frame lies between its windows.
   int side;
   double inv_sigma;
   double cauchy_c2;  // Squared Cauchy scale, in sigmas.
@@ -218,7 +246,7 @@ struct LegObservations : LegPoints {
   template <typename T>
   bool operator()(const T* mid, const T* leg, const T* wa, const T* wb, const T* glob, T* r) const {
     static_assert(!kFeet);
-    Points<T>(mid, leg, nullptr, nullptr, LegFrame(mid, wa, wb, w, side), glob, r);
+    Points<T>(mid, leg, nullptr, nullptr, LegFrame(mid, wa, wb, w, glob, side), glob, r);
     return true;
   }
 
@@ -226,7 +254,7 @@ struct LegObservations : LegPoints {
   bool operator()(const T* mid, const T* leg, const T* toe, const T* heel, const T* wa, const T* wb, const T* glob,
                   T* r) const {
     static_assert(kFeet);
-    Points(mid, leg, toe, heel, LegFrame(mid, wa, wb, w, side), glob, r);
+    Points(mid, leg, toe, heel, LegFrame(mid, wa, wb, w, glob, side), glob, r);
     return true;
   }
 };
@@ -452,14 +480,14 @@ struct LengthPerLegPrior {
 // its horizontal displacement from a frame to one dt_s later, both between
 // the windows a and b (at weights w0 and w1 <= 1), less the ground's.
 struct AnkleSlip {
-  double w0, w1;
+  Blend w0, w1;
   int side;
   double inv_sigma;
   double dt_s;
   template <typename T>
   bool operator()(const T* mid0, const T* mid1, const T* leg0, const T* leg1, const T* wa, const T* wb, const T* glob,
                   T* r) const {
-    const Frame<T> f0 = LegFrame(mid0, wa, wb, w0, side), f1 = LegFrame(mid1, wa, wb, w1, side);
+    const Frame<T> f0 = LegFrame(mid0, wa, wb, w0, glob, side), f1 = LegFrame(mid1, wa, wb, w1, glob, side);
     const Vec3<T> a0 = Ankle(Knee(Hip(mid0, f0, glob, side), f0, leg0, glob), f0, leg0, glob);
     const Vec3<T> a1 = Ankle(Knee(Hip(mid1, f1, glob, side), f1, leg1, glob), f1, leg1, glob);
     r[0] = (a1[0] - a0[0] - glob[kBeltX] * dt_s) * inv_sigma;
@@ -476,7 +504,7 @@ struct AnkleSlip {
 // double; both 0 leaves a plain second difference of the horizontal mid-hip).
 struct HipPendulum {
   std::array<double, 2> share;
-  double w;      // The frame's window interpolation weight.
+  Blend w;       // Where the frame lies between its windows.
   double k_dt2;  // g / h * dt^2.
   double inv_sigma;
   template <typename T>
@@ -486,7 +514,7 @@ struct HipPendulum {
     T offset[2] = {T(0), T(0)};  // Horizontal x, z.
     for (int side = 0; side < 2; ++side) {
       if (share[side] == 0.0) continue;
-      const Frame<T> fr = LegFrame(mid1, wa, wb, w, side);
+      const Frame<T> fr = LegFrame(mid1, wa, wb, w, glob, side);
       const Vec3<T> ankle = Ankle(Knee(Hip(mid1, fr, glob, side), fr, legs[side], glob), fr, legs[side], glob);
       offset[0] += share[side] * (mid1[0] - ankle[0]);
       offset[1] += share[side] * (mid1[2] - ankle[2]);
@@ -515,10 +543,10 @@ struct BeltPrior {
 // rises by -cos(tilt) cos(angle) of its length, and the hip by the pelvis's
 // roll (four sines and cosines where the whole chain takes a dozen).
 template <typename T>
-T AnkleHeight(const T* mid, const T* leg, const T* wa, const T* wb, double w, const T* glob, int side) {
+T AnkleHeight(const T* mid, const T* leg, const T* wa, const T* wb, const Blend& w, const T* glob, int side) {
   using std::cos;
   using std::sin;
-  const T tilt = (1.0 - w) * wa[kTiltLeft + side] + w * wb[kTiltLeft + side];
+  const T tilt = w.Tilt(wa, wb, glob, side);
   const T sign = side == 0 ? T(1) : T(-1);
   const T thigh = glob[kScale] * glob[kThighRatio], shank = glob[kScale] * (T(1) - glob[kThighRatio]);
   return mid[1] + sign * glob[kHalfWidth] * sin(mid[kPelvisRoll]) -
@@ -527,8 +555,9 @@ T AnkleHeight(const T* mid, const T* leg, const T* wa, const T* wb, double w, co
 
 // The height of leg `side`'s toe.
 template <typename T>
-T ToeHeight(const T* mid, const T* leg, const T* toe, const T* wa, const T* wb, double w, const T* glob, int side) {
-  const Frame<T> fr = LegFrame(mid, wa, wb, w, side);
+T ToeHeight(const T* mid, const T* leg, const T* toe, const T* wa, const T* wb, const Blend& w, const T* glob,
+            int side) {
+  const Frame<T> fr = LegFrame(mid, wa, wb, w, glob, side);
   const Vec3<T> ankle = Ankle(Knee(Hip(mid, fr, glob, side), fr, leg, glob), fr, leg, glob);
   return ankle[1] + FootDirection(fr, toe[0], glob, side)[1] * glob[kToeLength];
 }
@@ -537,7 +566,7 @@ T ToeHeight(const T* mid, const T* leg, const T* toe, const T* wa, const T* wb, 
 // ankle (FloorCost): late in stance the heel rises and the ankle with it,
 // the toe stays.
 struct ToeFloor {
-  double w;
+  Blend w;
   double inv_sigma;
   double inv_sigma_below;
   template <typename T>
@@ -545,7 +574,7 @@ struct ToeFloor {
                   const T* wb, const T* glob, T* r) const {
     const T y[2] = {ToeHeight(mid, leg_l, toe_l, wa, wb, w, glob, 0), ToeHeight(mid, leg_r, toe_r, wa, wb, w, glob, 1)};
     const T low = y[0] < y[1] ? y[0] : y[1];
-    const T floor = (1.0 - w) * wa[kFloor] + w * wb[kFloor];
+    const T floor = w.Mix(wa[kFloor], wb[kFloor]);
     const T above = low - glob[kToeFloor] - floor;
     r[0] = above * (above < 0.0 ? inv_sigma_below : inv_sigma);
     return true;
@@ -553,7 +582,7 @@ struct ToeFloor {
 };
 
 struct FloorCost {
-  double w;
+  Blend w;
   double inv_sigma;
   double inv_sigma_below;  // Where the ankle is below the level (heel-off only lifts it).
   template <typename T>
@@ -561,7 +590,7 @@ struct FloorCost {
                   T* r) const {
     const T y[2] = {AnkleHeight(mid, leg_l, wa, wb, w, glob, 0), AnkleHeight(mid, leg_r, wa, wb, w, glob, 1)};
     const T low = y[0] < y[1] ? y[0] : y[1];
-    const T floor = (1.0 - w) * wa[kFloor] + w * wb[kFloor];
+    const T floor = w.Mix(wa[kFloor], wb[kFloor]);
     const T above = low - glob[kAnkleHeight] - floor;
     r[0] = above * (above < 0.0 ? inv_sigma_below : inv_sigma);
     return true;

@@ -43,7 +43,7 @@ class LegObservationCost final
     if (block == kWa + 2) {
       uint32_t used = 0;
       for (int g : used_) used |= Bit(g);
-      return used;
+      return used | Bit(kSway);
     }
     return ~0u;
   }
@@ -58,9 +58,9 @@ class LegObservationCost final
     const double* wb = p[kWa + 1];
     const double* glob = p[kWa + 2];
     const int side = obs_.side;
-    const double w = obs_.w;
+    const Blend& w = obs_.w;
     double angles[3];
-    WindowAngles(wa, wb, w, side, &angles[0], &angles[1], &angles[2]);
+    WindowAngles(wa, wb, w, glob, side, &angles[0], &angles[1], &angles[2]);
     if (jacobians == nullptr) {
       obs_.Points(mid, leg, toe, heel, FrameFromAngles(mid, angles[0], angles[1], angles[2], side), glob, residuals);
       return true;
@@ -99,7 +99,7 @@ class LegObservationCost final
       put(3, 1, [](const auto& v, int) { return v[kNumMid + 3]; });
     }
     for (int b = 0; b < 2; ++b) {
-      const double weight = b == 0 ? 1.0 - w : w;
+      const double weight = b == 0 ? 1.0 - w.w : w.w;
       put(kWa + b, kNumWindow, [&](const auto& v, int c) {
         return WindowDerivative(c, weight, side, v[k_angles], v[k_angles + 1], v[k_angles + 2]);
       });
@@ -108,6 +108,7 @@ class LegObservationCost final
       for (int i = 0; i < kNumUsedGlobals; ++i) {
         if (used_[i] == c) return v[k_glob + i];
       }
+      if (c == kSway) return v[k_angles + 2] * w.Sway(side);
       return 0.0;
     });
     return true;

@@ -37,16 +37,19 @@ std::vector<double> Window(std::mt19937& rng) {
   w[kHeading] += 1.2;
   return w;
 }
-// One value per GlobalIndex entry (splays and a moving belt included, so
-// their derivatives are compared too); the block is kNumGlobals long.
-static_assert(kNumGlobals == 14, "give the new global a test value");
-const std::vector<double> kGlobals = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15, 0.2, 0.15, 0.3, -0.1, 0.04, 0.05};
+// One value per GlobalIndex entry (splays, a moving belt and the sway
+// included, so their derivatives are compared too); the block is
+// kNumGlobals long. The costs' frames stand partly alone (Blend::alone), so
+// the sway moves their tilts.
+static_assert(kNumGlobals == 15, "give the new global a test value");
+const std::vector<double> kGlobals = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15,
+                                      0.2,  0.15, 0.3, -0.1, 0.04, 0.05,  0.06};
 
 TEST(AnkleCosts, AnkleSlipMatchesAutodiff) {
   for (int side : {0, 1}) {
     for (unsigned seed : {1u, 2u, 3u}) {
       std::mt19937 rng(seed);
-      const AnkleSlip slip{0.3, 0.35, side, 40.0, 0.05};
+      const AnkleSlip slip{Blend(0.3, 0.8), Blend(0.35, -0.6), side, 40.0, 0.05};
       Params x{{Mid(rng), Mid(rng), Leg(rng), Leg(rng), Window(rng), Window(rng), kGlobals}};
       ceres::AutoDiffCostFunction<AnkleSlip, 2, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals> reference(
           new AnkleSlip(slip));
@@ -89,12 +92,14 @@ TEST(AnkleCosts, AnkleFloorMatchesAutodiffWhicheverLegIsLowerAboveOrBelowTheLeve
   FloorBranches seen;
   for (unsigned seed = 1; seed <= 12; ++seed) {
     std::mt19937 rng(seed);
-    const FloorCost floor{0.6, 25.0, 80.0};
+    const FloorCost floor{Blend(0.6, 0.7), 25.0, 80.0};
     Params x{{Mid(rng), Leg(rng), Leg(rng), Window(rng), Window(rng), kGlobals}};
     x.blocks[3][kFloor] = 0.02;
     x.blocks[4][kFloor] = -0.01;
-    const Frame<double> fl = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 0);
-    const Frame<double> fr = LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, 1);
+    const Frame<double> fl =
+        LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, kGlobals.data(), 0);
+    const Frame<double> fr =
+        LegFrame(x.blocks[0].data(), x.blocks[3].data(), x.blocks[4].data(), floor.w, kGlobals.data(), 1);
     const double yl = Ankle(Knee(Hip(x.blocks[0].data(), fl, kGlobals.data(), 0), fl, x.blocks[1].data(), kGlobals.data()),
                             fl, x.blocks[1].data(), kGlobals.data())[1];
     const double yr =
@@ -114,7 +119,7 @@ TEST(AnkleCosts, ToeFloorMatchesAutodiffWhicheverToeIsLowerAboveOrBelowTheLevel)
   for (unsigned seed = 1; seed <= 12; ++seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    const ToeFloor floor{0.6, 25.0, 50.0};
+    const ToeFloor floor{Blend(0.6, -0.9), 25.0, 50.0};
     Params x{
         {Mid(rng), Leg(rng), Leg(rng), {1.2 + 0.3 * u(rng)}, {1.2 + 0.3 * u(rng)}, Window(rng), Window(rng), kGlobals}};
     x.blocks[5][kFloor] = 0.02;
@@ -138,7 +143,7 @@ TEST(AnkleCosts, HipPendulumMatchesAutodiffInSingleAndDoubleSupportAndWithout) {
                                             std::array<double, 2>{0.5, 0.5}, std::array<double, 2>{0.0, 0.0}}) {
     for (unsigned seed : {1u, 2u}) {
       std::mt19937 rng(seed);
-      const HipPendulum pendulum{share, 0.3, 0.012, 40.0};
+      const HipPendulum pendulum{share, Blend(0.3, share[0] - share[1]), 0.012, 40.0};
       Params x{{Mid(rng), Mid(rng), Mid(rng), Leg(rng), Leg(rng), Window(rng), Window(rng), kGlobals}};
       ceres::AutoDiffCostFunction<HipPendulum, 2, kNumMid, kNumMid, kNumMid, 2, 2, kNumWindow, kNumWindow, kNumGlobals>
           reference(new HipPendulum(pendulum));

@@ -23,7 +23,7 @@ void Compare(int side, unsigned seed) {
   cam.fx = cam.fy = 900;
   cam.cx = 320;
   cam.cy = 240;
-  LegPoints o{&cam, 0.3, side, 1.0, 9.0, {}, {}, 0.6};
+  LegPoints o{&cam, Blend(0.3, 0.7), side, 1.0, 9.0, {}, {}, 0.6};  // Partly alone: the sway moves the tilt.
   for (int k = 0; k < kNumLegPoints; ++k) {
     o.seen[k] = k != 1;  // The knee unseen: its residuals are zero in both.
     o.uv[2 * k] = 320 + 40 * u(rng);
@@ -32,8 +32,8 @@ void Compare(int side, unsigned seed) {
   std::vector<double> mid = {0.2 * u(rng), 0.9 + 0.1 * u(rng), 0.3 * u(rng), 0.1 * u(rng), 0.05 * u(rng)};
   std::vector<double> leg = {0.4 * u(rng), 0.6 + 0.3 * u(rng)}, toe = {1.2 + 0.2 * u(rng)}, heel = {-0.6};
   std::vector<double> wa(kNumWindow), wb(kNumWindow),
-      glob = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15, 0.2, 0.15, 0.3, -0.1, 0.04, 0.05};
-  static_assert(kNumGlobals == 14, "give the new global a test value");
+      glob = {0.09, 0.86, 0.5, 0.14, 0.07, 0.035, 0.1, 0.15, 0.2, 0.15, 0.3, -0.1, 0.04, 0.05, 0.06};
+  static_assert(kNumGlobals == 15, "give the new global a test value");
   for (int i = 0; i < kNumWindow; ++i) {
     wa[i] = 0.2 * u(rng);
     wb[i] = 0.2 * u(rng);
