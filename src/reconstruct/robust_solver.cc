@@ -317,10 +317,12 @@ class RobustSolver {
   // legs part there by the sway global (--prior-stance-tilt-deg).
   void FindSway(State* s) const;
   bool SwayFree() const { return o_.stance_tilt_deg != 0.0 && in_.legs[0] && in_.legs[1]; }
-  // Where frame f lies between its windows, with the state's sway.
-  model::Blend At(const State& s, int f) const {
-    return s.alone.empty() ? model::Blend(win_.Weight(f)) : model::Blend(win_.Weight(f), s.alone[f]);
+  // Where frame f lies between its windows (at weight w: a later frame
+  // measured from f's windows), with the state's sway.
+  model::Blend At(const State& s, int f, double w) const {
+    return s.alone.empty() ? model::Blend(w) : model::Blend(w, s.alone[f]);
   }
+  model::Blend At(const State& s, int f) const { return At(s, f, win_.Weight(f)); }
   // A knee the estimate bends forwards by more than kForwardKneeDeg is put
   // at the mirror image of its shank about the view ray (seen nearly
   // edge-on the two look alike, and the fit cannot pass between them: the
@@ -1121,11 +1123,10 @@ void RobustSolver::AddStanceSlip(const Build& b) const {
         const int ka = win_.Index(f);
         const double w1 = static_cast<double>(f + gap - ka * win_.step) / win_.step;
         if (w1 > 1.0) continue;
-        const model::Blend later = s->alone.empty() ? model::Blend(w1) : model::Blend(w1, s->alone[f + gap]);
-        problem.AddResidualBlock(
-            new model::AnkleSlipCost(model::AnkleSlip{At(*s, f), later, side, stands ? inv_slip : 0.0, gap * dt}),
-            slip_loss, s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(), s->leg[side][f + gap].data(),
-            s->win[ka].data(), s->win[ka + 1].data(), glob);
+        problem.AddResidualBlock(new model::AnkleSlipCost(model::AnkleSlip{At(*s, f), At(*s, f + gap, w1), side,
+                                                                           stands ? inv_slip : 0.0, gap * dt}),
+                                 slip_loss, s->mid[f].data(), s->mid[f + gap].data(), s->leg[side][f].data(),
+                                 s->leg[side][f + gap].data(), s->win[ka].data(), s->win[ka + 1].data(), glob);
       }
     }
   }

@@ -2,9 +2,9 @@
 // hand: the leg chain's derivatives (leg_chain.h) mapped to the blocks.
 //
 // An ankle depends on the two heading windows only through three
-// interpolated angles and on three of the eight globals; Ceres's autodiff
-// would carry derivatives for every entry of every block through the chain
-// (34 for the slip, 29 for the floor). They agree with that autodiff to
+// interpolated angles and on four of the globals (the sway through the
+// tilt); Ceres's autodiff would carry derivatives for every entry of every
+// block through the chain. They agree with that autodiff to
 // rounding (tests/unit/reconstruct/ankle_costs_test.cc).
 #pragma once
 

@@ -2,11 +2,12 @@
 //
 // A leg's points depend on the two heading windows only through three
 // interpolated angles (pelvis heading, the leg plane's heading, its tilt),
-// and on six of the eight globals. Ceres's AutoDiffCostFunction would carry
-// derivatives for all 29 parameters (27 without feet) through the chain;
-// here the chain's derivatives by hand (leg_chain.h) cover those 18 (13),
-// and the window columns follow by the chain rule through the
-// interpolation weights.
+// and on six of the globals (three without feet), and the sway through the
+// tilt. Ceres's AutoDiffCostFunction would carry derivatives for every entry
+// of every block through the chain; here the chain's derivatives by hand
+// (leg_chain.h) cover those 18 (13), and the window and sway columns follow
+// by the chain rule through the interpolation weights and the frame's
+// stance (Blend).
 #pragma once
 
 #include <ceres/ceres.h>
