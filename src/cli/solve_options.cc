@@ -153,8 +153,9 @@ void AddSolveOptions(CLI::App* sub, SolveArgs* a) {
       ->capture_default_str()
       ->group(adv);
   sub->add_option("--prior-stance-tilt-deg", a->options.stance_tilt_deg,
-                  "In single support the stance leg's tilt further in than the swing leg's, degrees, frame by frame "
-                  "(the hip over the foot; smoothed over 0.25 s; 0 off)")
+                  "Where one leg stands alone, how much further in the stance leg tilts than the swing leg, degrees "
+                  "(the hip over the foot): the centre of the walk's own parting, found where the images show it, "
+                  "3 deg 1 sigma; 0 off")
       ->capture_default_str()
       ->group(adv);
   sub->add_option("--prior-leg-yaw-deg", a->options.leg_yaw_deg,
