@@ -156,7 +156,7 @@ struct State {
   std::vector<std::array<double, kW>> win;
   std::array<double, model::kNumGlobals> glob{};  // Toe-out starts at 0.
   std::vector<unsigned char> stance[2];           // Per frame: the ankle is taken to stand (from the previous stage).
-  std::vector<double> alone;                      // Per frame: +1 the left leg stands alone, -1 the right (FindSway).
+  std::vector<double> alone;                      // Per frame, smoothed: +1 left leg alone, -1 right (FindSway).
   int period = 0;                                 // Gait cycle in frames (0: not periodic enough to use).
   double thigh_sum_rad = kThighSumRad;             // The thighs' mean posture (sum of their angles).
   double foot_to_shank_rad[2] = {kNaN, kNaN};      // Toe, heel: the median angle to the shank where well seen,

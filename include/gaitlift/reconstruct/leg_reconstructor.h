@@ -66,12 +66,13 @@ struct LegReconstructorOptions {
   double walk_stance_deg = 1.0;
   // In single support the stance leg tilts further in than the swing leg
   // (the hip over the foot, the swing leg hanging out): by 3.3-7.5 deg in
-  // the mocap walks here. Frame by frame the legs' tilts part by this much
-  // where one leg stands alone, smoothed over 0.25 s either side (6.5 deg
-  // of the 9 on average over single support), the stance leg in, the swing
-  // leg out (0 = off).
-  // Side on it is the pelvis's sway along the view ray, which the images do
-  // not show (docs/benchmarks.md, "The pelvis sways frame by frame").
+  // the mocap walks here. Frame by frame the legs' tilts part where one leg
+  // stands alone (smoothed over 0.25 s either side: 6.5 deg of the 9 on
+  // average over single support), the stance leg in, the swing leg out, by
+  // one angle for the walk, found where the images show it and held about
+  // this at 3 deg, 1 sigma, where they do not (0 = off). Side on it is the
+  // pelvis's sway along the view ray (docs/benchmarks.md, "The pelvis sways
+  // frame by frame").
   double stance_tilt_deg = 9.0;
   double leg_yaw_deg = 5.0;         // Prior on a leg plane's turn from the pelvis heading plus the leg's splay (1 sigma).
   // Prior on each leg's splay, its plane's mean turn outwards from the

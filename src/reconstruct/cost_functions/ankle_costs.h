@@ -25,6 +25,7 @@ namespace gaitlift::reconstruct::model {
 struct AnkleChain {
   using Chain = LegChain<false>;
   Chain chain;
+  double sway = 0.0;  // d tilt / d glob[kSway] (the frame's Blend).
   void Compute(const double* mid, const double* leg, const double* wa, const double* wb, const Blend& w,
                const double* glob, int side) {
     double heading, psi, tilt;
@@ -32,7 +33,6 @@ struct AnkleChain {
     chain.Compute(mid, leg, 0.0, 0.0, heading, psi, tilt, glob, side);
     sway = w.Sway(side);
   }
-  double sway = 0.0;  // d tilt / d glob[kSway].
   const Eigen::Vector3d& ankle() const { return chain.p[2]; }
   // d ankle[axis] / d(slot).
   double D(int axis, int slot) const { return chain.d[2](axis, slot); }
@@ -95,14 +95,14 @@ class AnkleSlipCost final : public ceres::SizedCostFunction<2, kNumMid, kNumMid,
         }
       }
     }
-    const double w[2] = {slip_.w0.w, slip_.w1.w};
     for (int b = 0; b < 2; ++b) {  // Windows a, b.
       double* j = jacobians[4 + b];
       if (j == nullptr) continue;
       for (int row = 0; row < 2; ++row) {
         for (int c = 0; c < kNumWindow; ++c) {
           double sum = 0.0;
-          for (int f = 0; f < 2; ++f) sum += sign[f] * a[f].DWindow(kAxes[row], c, b == 0 ? 1.0 - w[f] : w[f], side);
+          for (int f = 0; f < 2; ++f)
+            sum += sign[f] * a[f].DWindow(kAxes[row], c, (f == 0 ? slip_.w0 : slip_.w1).Share(b), side);
           j[row * kNumWindow + c] = sum;
         }
       }
@@ -161,7 +161,7 @@ class AnkleFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, k
     for (int b = 0; b < 2; ++b) {
       double* j = jacobians[3 + b];
       if (j == nullptr) continue;
-      const double weight = b == 0 ? 1.0 - w.w : w.w;
+      const double weight = w.Share(b);
       for (int c = 0; c < kNumWindow; ++c) {
         j[c] = c == kFloor ? -inv * weight : inv * a.DWindow(1, c, weight, low);
       }
@@ -217,7 +217,7 @@ class ToeFloorCost final : public ceres::SizedCostFunction<1, kNumMid, 2, 2, 1, 
     for (int b = 0; b < 2; ++b) {
       double* j = jacobians[5 + b];
       if (j == nullptr) continue;
-      const double weight = b == 0 ? 1.0 - w.w : w.w;
+      const double weight = w.Share(b);
       for (int k = 0; k < kNumWindow; ++k) {
         j[k] = k == kFloor ? -inv * weight
                            : inv * WindowDerivative(k, weight, low, D(Chain::kAngles), D(Chain::kAngles + 1),
@@ -317,7 +317,7 @@ class HipPendulumCost final
     for (int b = 0; b < 2; ++b) {
       double* j = jacobians[5 + b];
       if (j == nullptr) continue;
-      const double weight = b == 0 ? 1.0 - w.w : w.w;
+      const double weight = w.Share(b);
       for (int row = 0; row < 2; ++row) {
         for (int c = 0; c < kNumWindow; ++c) {
           j[row * kNumWindow + c] =

@@ -99,6 +99,8 @@ struct Blend {
   T Mix(const T& a, const T& b) const {
     return (1.0 - w) * a + w * b;
   }
+  // The share of window 0 (a) or 1 (b) in Mix.
+  double Share(int window) const { return window == 0 ? 1.0 - w : w; }
   // d tilt / d glob[kSway] of leg `side`: the stance leg's goes in.
   double Sway(int side) const { return side == 0 ? -alone : alone; }
   template <typename T>

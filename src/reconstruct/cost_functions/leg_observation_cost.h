@@ -100,7 +100,7 @@ class LegObservationCost final
       put(3, 1, [](const auto& v, int) { return v[kNumMid + 3]; });
     }
     for (int b = 0; b < 2; ++b) {
-      const double weight = b == 0 ? 1.0 - w.w : w.w;
+      const double weight = w.Share(b);
       put(kWa + b, kNumWindow, [&](const auto& v, int c) {
         return WindowDerivative(c, weight, side, v[k_angles], v[k_angles + 1], v[k_angles + 2]);
       });
