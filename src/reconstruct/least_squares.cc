@@ -30,6 +30,13 @@ constexpr int kSpinPauses = 20000;
 // Analyses kept per thread (OwnMinimiser::Kept): a segment's solve builds
 // two or three problems of different structures, each met again in the next segment.
 constexpr size_t kKeptAnalyses = 3;
+// Options::loss_curvature: taken in after a full Gauss-Newton step that
+// gained this much more than predicted, with its radial factor held at
+// this or more (alpha <= 1/2). On 100k-frame treadmill walks 0.5 took
+// fewer iterations than 0.3, 0.7 or 0.9, and 1.05 fewer than 1.15 or 1.25
+// (docs/benchmarks.md, "The robust losses' curvature").
+constexpr double kCurvatureOnGain = 1.05;
+constexpr double kMinRadialCurvature = 0.25;
 
 std::atomic<const ReferenceMinimiser*> g_reference{nullptr};
 }  // namespace
@@ -224,6 +231,7 @@ class OwnMinimiser {
   std::vector<double> gbuf_;     // J'r, then the second part's side entries (Structure::g_side).
   AlignedVector jac1_, local1_;  // The second part's scratch.
   double part_cost_[2] = {0, 0};
+  bool loss_curvature_ = false;  // J'J takes the losses' negative curvature in (Options::loss_curvature).
   bool part_ok_[2] = {true, true};
   // The second thread, when the options give two. jobs_ counts the jobs
   // asked for (RunBoth's second, job_); open_ is the one still unclaimed (-1:
@@ -886,11 +894,16 @@ bool OwnMinimiser::EvaluatePart(int part, bool linearise) {
     if (!want) continue;
     // The robust loss as a rescaled residual and Jacobian (Triggs et al.,
     // Bundle Adjustment - A Modern Synthesis, 2000, sec. 4.3; Ceres's form).
+    // Where the loss's curvature is negative (rho'' < 0) J'J leaves it out,
+    // as Ceres does, unless loss_curvature_ takes it in: the radial factor
+    // 1 + 2 s rho'' / rho' = (1 - alpha)^2, held at kMinRadialCurvature
+    // or more.
     double scale = 1.0, alpha_sq = 0.0;
     if (res.loss != nullptr) {
       scale = std::sqrt(std::max(rho[1], 0.0));
-      if (s > 0.0 && rho[2] > 0.0 && rho[1] > 0.0) {
-        const double alpha = 1.0 - std::sqrt(1.0 + 2.0 * s * rho[2] / rho[1]);
+      if (s > 0.0 && rho[1] > 0.0 && (rho[2] > 0.0 || (rho[2] < 0.0 && loss_curvature_))) {
+        const double radial = std::max(1.0 + 2.0 * s * rho[2] / rho[1], kMinRadialCurvature);
+        const double alpha = 1.0 - std::sqrt(radial);
         alpha_sq = alpha / s;
       }
     }
@@ -1128,6 +1141,12 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
       break;
     }
     if (std::isfinite(new_cost) && quality > 1e-3) {  // Accepted.
+      if (dogleg && o_.loss_curvature) {
+        if (newton_step && quality > kCurvatureOnGain)
+          loss_curvature_ = true;
+        else if (quality < 0.75)
+          loss_curvature_ = false;
+      }
       x.swap(x_new);
       cost = new_cost;
       if (dogleg) {
@@ -1144,6 +1163,11 @@ OwnMinimiser::Summary OwnMinimiser::Run() {
       linearised = true;
     } else {
       Scatter(x);
+      if (loss_curvature_) {  // The step of the corrected model failed: back to the plain one here.
+        loss_curvature_ = false;
+        Evaluate(true);
+        linearised = true;
+      }
       if (dogleg) {
         // Half the rejected step's length (Nocedal & Wright, Numerical
         // Optimization, 2nd ed., Alg. 4.1): halving a radius larger than

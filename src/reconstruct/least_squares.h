@@ -68,6 +68,16 @@ class LeastSquaresProblem {
     // step, as good as its model predicted (gain ratio >= 0.75), changes the
     // cost by less than this fraction.
     double newton_tolerance = 0.0;
+    // Own minimiser's dogleg: a robust loss's negative curvature (Cauchy's,
+    // where a residual lies past its scale) is left out of J'J, as Ceres
+    // does, which makes the Gauss-Newton steps too short there and the
+    // convergence linear. With this, once a full Gauss-Newton step gains
+    // more than its model predicted (gain ratio > 1.05), J'J takes that
+    // curvature in (Triggs et al.'s correction, its radial factor held at
+    // 1/4 or more, so J'J stays positive definite), until a step gains
+    // under 0.75 of its prediction or is rejected (docs/benchmarks.md,
+    // "The robust losses' curvature").
+    bool loss_curvature = true;
   };
   struct Summary {
     enum class Termination { kConvergence, kNoConvergence, kFailure };

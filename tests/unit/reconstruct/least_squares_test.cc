@@ -56,7 +56,8 @@ struct Fit {
   LeastSquaresProblem::Summary summary;
 };
 
-Fit FitExp(const Samples& s, Minimiser minimiser, Step step, double cauchy = 0, double newton_tolerance = 0) {
+Fit FitExp(const Samples& s, Minimiser minimiser, Step step, double cauchy = 0, double newton_tolerance = 0,
+           bool loss_curvature = true, int max_iterations = 50) {
   Fit fit;
   LeastSquaresProblem p;
   const ceres::LossFunction* loss = cauchy > 0 ? p.AddLoss(std::make_unique<ceres::CauchyLoss>(cauchy)) : nullptr;
@@ -70,6 +71,8 @@ Fit FitExp(const Samples& s, Minimiser minimiser, Step step, double cauchy = 0, 
   o.function_tolerance = 1e-12;
   o.parameter_tolerance = 1e-12;
   o.newton_tolerance = newton_tolerance;
+  o.loss_curvature = loss_curvature;
+  o.max_iterations = max_iterations;
   fit.summary = p.Solve(o);
   return fit;
 }
@@ -119,6 +122,32 @@ TEST(LeastSquares, ARobustLossGivesCeresOptimumAndResistsOutliers) {
     EXPECT_NEAR(own.summary.final_cost, ref.summary.final_cost, 1e-9 * ref.summary.final_cost);
     EXPECT_LT(std::abs(own.m - 0.3), 0.5 * std::abs(plain.m - 0.3));  // The loss does its job.
   }
+}
+
+// Most residuals past the Cauchy scale: J'J without the loss's negative
+// curvature makes every Gauss-Newton step too short (gain ratios over 1)
+// and the convergence linear (Ceres's, which leaves it out, and the own
+// minimiser's without it take over 50 iterations). Taken in, the same
+// optimum in half as many.
+TEST(LeastSquares, TheLossesCurvatureTakenInShortensTheTailToTheSameOptimum) {
+  const Samples s = MakeSamples(4);
+  constexpr double kCauchy = 0.02;  // The noise is 0.05.
+  const Fit ref = FitExp(s, Minimiser::kCeres, Step::kDogleg, kCauchy, 0, false, /*max_iterations=*/1000);
+  const Fit plain = FitExp(s, Minimiser::kOwn, Step::kDogleg, kCauchy, 0, /*loss_curvature=*/false, 1000);
+  const Fit curved = FitExp(s, Minimiser::kOwn, Step::kDogleg, kCauchy, 0, /*loss_curvature=*/true);
+  EXPECT_EQ(curved.summary.termination, LeastSquaresProblem::Summary::Termination::kConvergence)
+      << curved.summary.message;
+  EXPECT_NEAR(curved.m, ref.m, 1e-6);
+  EXPECT_NEAR(curved.c, ref.c, 1e-6);
+  EXPECT_NEAR(curved.summary.final_cost, ref.summary.final_cost, 1e-9 * ref.summary.final_cost);
+  EXPECT_NEAR(plain.summary.final_cost, ref.summary.final_cost, 1e-9 * ref.summary.final_cost);
+  EXPECT_LE(2 * curved.summary.iterations, plain.summary.iterations)
+      << curved.summary.message << " against " << plain.summary.message;
+  // Without a loss it changes nothing.
+  const Fit a = FitExp(s, Minimiser::kOwn, Step::kDogleg, 0, 0, false);
+  const Fit b = FitExp(s, Minimiser::kOwn, Step::kDogleg, 0, 0, true);
+  EXPECT_EQ(a.m, b.m);
+  EXPECT_EQ(a.summary.iterations, b.summary.iterations);
 }
 
 // A point in 3D pulled to a target by a residual over all three entries
