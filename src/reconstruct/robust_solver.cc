@@ -1592,11 +1592,12 @@ double RobustSolver::BuildAndSolve(State* s, ReconstructionReport* report, int s
   // "Solver decisions": stopping).
   so.function_tolerance = stage == 0 && !alt_ ? 1e-3 : cycle_toward_state_ || coarse_pass_ ? 1e-4 : 1e-5;
   // ... or when a full Gauss-Newton step, as good as its model said, gains
-  // less than 1e-3 (the full-rate pass, stage 1 of a single pass): what is
-  // left is a tail of ever smaller steps. Not in a coarse pass, whose legs
-  // the full-rate one is pulled to (docs/benchmarks.md, "Stopping at a
-  // Newton step").
-  so.newton_tolerance = stage == 0 || coarse_pass_ ? 0.0 : 1e-3;
+  // less than 1e-3 (stage 1 of a single pass) or 1e-2 (the full-rate pass,
+  // which starts at the coarse optimum: its third step gained 0.04 % and
+  // moved the joints 0.8 mm): what is left is a tail of ever smaller
+  // steps. Not in a coarse pass, whose legs the full-rate one is pulled to
+  // (docs/benchmarks.md, "Stopping at a Newton step").
+  so.newton_tolerance = stage == 0 || coarse_pass_ ? 0.0 : cycle_toward_state_ ? 1e-2 : 1e-3;
   so.parameter_tolerance = 1e-7;
   const LeastSquaresProblem::Summary summary = problem.Solve(so);
   using Termination = LeastSquaresProblem::Summary::Termination;

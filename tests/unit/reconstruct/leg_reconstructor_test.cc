@@ -111,14 +111,12 @@ TEST(RobustSolver, OwnMinimiserStopsAtCeresOptimum) {
   }
   // This 120 fps walk is solved at 30 fps, then at its full rate, each
   // stopping at a relative cost change of 1e-4, the full rate also at a full
-  // Gauss-Newton step gaining under 1e-3, which Ceres does not have: its RMS
-  // reprojection comes 0.0012 px above Ceres's (1.3129 / 1.3117 px; 5e-4
-  // reached Ceres's to 1e-3 px at 7-8 % more time on 100k-frame treadmill
-  // walks, docs/benchmarks.md "Stopping at a Newton step"). The legs' splay
+  // Gauss-Newton step gaining under 1e-2, which Ceres does not have
+  // (docs/benchmarks.md "Stopping at a Newton step"). The legs' splay
   // (a sequence-wide angle the data hold loosely) leaves them up to ~5 mm
   // apart (the walk's MPJPE is ~20 mm).
   EXPECT_LT(worst, 6e-3) << "m";
-  // The same objective value to 0.05 % (measured 1840.15 / 1839.89), and the
+  // The same objective value to 0.05 % (measured 1854.08 / 1853.59), and the
   // reprojection over every observation, inlying or not, to 0.01 px: the
   // RMS over the inliers alone moves by 0.006 px when one point at the
   // outlier threshold falls on the other side of it.
