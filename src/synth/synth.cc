@@ -149,14 +149,25 @@ JointTrajectories3d SplayLegs(const JointTrajectories3d& truth, double deg) {
   return out;
 }
 
-// Root-relative leg joints of frame f (hips, knees, ankles).
+// The hip line's heading in frame f: the angle about the vertical of the
+// right hip -> left hip direction, from +Z towards +X.
+double HipYaw(const JointTrajectories3d& t, size_t f) {
+  const Eigen::Vector3d left = t.at(f, Joint::kLHip) - t.at(f, Joint::kRHip);
+  return std::atan2(left.x(), left.z());
+}
+
+// Root-relative leg joints of frame f (hips, knees, ankles), turned about
+// the vertical so the hip line points along +Z: Repeat straightens a walk's
+// turn, so two frames join as well as their poses match in the walker's
+// own frame, whichever way each faced.
 std::array<Eigen::Vector3d, 6> Pose(const JointTrajectories3d& t, size_t f) {
   const Eigen::Vector3d root = t.at(f, Joint::kMidHip);
+  const Eigen::Matrix3d unturn = Eigen::AngleAxisd(-HipYaw(t, f), Eigen::Vector3d::UnitY()).toRotationMatrix();
   std::array<Eigen::Vector3d, 6> p;
   int k = 0;
   for (Side side : {Side::kLeft, Side::kRight}) {
     const LegJoints lj = LegOf(side);
-    for (Joint j : {lj.hip, lj.knee, lj.ankle}) p[k++] = t.at(f, j) - root;
+    for (Joint j : {lj.hip, lj.knee, lj.ankle}) p[k++] = unturn * (t.at(f, j) - root);
   }
   return p;
 }
@@ -174,11 +185,7 @@ JointTrajectories3d Repeat(const JointTrajectories3d& t, size_t frames) {
   // instead (frame i of it turned about the vertical through the first
   // frame's root by i / length of it), so the repeats join with neither a
   // jump nor a turn: the curve is straightened.
-  auto hip_yaw = [&](size_t f) {
-    const Eigen::Vector3d left = t.at(f, Joint::kLHip) - t.at(f, Joint::kRHip);
-    return std::atan2(left.x(), left.z());
-  };
-  const double turn_rad = std::remainder(hip_yaw(c.end) - hip_yaw(c.first), 2 * M_PI);
+  const double turn_rad = std::remainder(HipYaw(t, c.end) - HipYaw(t, c.first), 2 * M_PI);
   const Eigen::Vector3d pivot = t.at(c.first, Joint::kMidHip);
   auto straightening = [&](size_t src) {
     const double share = static_cast<double>(src - c.first) / static_cast<double>(length);

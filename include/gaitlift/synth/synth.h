@@ -65,11 +65,13 @@ struct PathOptions {
   Status Validate() const;
 };
 
-// The stretch of whole gait cycles that RepeatCycles loops: frames
-// [first, end) whose pose at `end` best matches the one at `first`.
+// The stretch of whole gait cycles that PathOptions::repeat_to_frames loops: frames
+// [first, end) whose pose at `end` best matches the one at `first`, each
+// pose in the walker's own frame (the hip line's heading taken out: the
+// repeats straighten a turn).
 struct CycleStretch {
   size_t first = 0, end = 0;
-  double mismatch_m = 0.0;  // RMS over the leg joints, root-relative.
+  double mismatch_m = 0.0;  // RMS over the leg joints, root-relative, heading taken out.
 };
 CycleStretch FindCycleStretch(const JointTrajectories3d& truth);
 

@@ -364,6 +364,40 @@ TEST(SynthPath, ARepeatedCurvingWalkJoinsWithoutTurningBack) {
   EXPECT_LT(drift.norm(), 0.5) << "m: on a treadmill the walker stays";
 }
 
+// A walk that turns (here half a circle) looped: the stretch is chosen by
+// how well its ends' poses match with the heading taken out, so the
+// repeats join without the joints jumping. Chosen in world axes, the ends
+// of a turning walk faced apart and the knees and ankles jumped 10-30 cm at
+// every join (Bandai-Namco's 96-degree turn looped to 100k frames: a swap
+// "repaired" at each join, and the fit refused).
+TEST(SynthPath, ARepeatedTurningWalkJoinsWherePosesMatch) {
+  PathOptions bend;
+  bend.kind = PathOptions::Kind::kCircle;
+  bend.radius_m = 1.5;
+  bend.lean = false;
+  const JointTrajectories3d turning = LayOnPath(Walk(), bend);
+  const size_t n = turning.num_frames();
+  const Eigen::Vector3d first = turning.at(0, Joint::kLHip) - turning.at(0, Joint::kRHip);
+  const Eigen::Vector3d last = turning.at(n - 1, Joint::kLHip) - turning.at(n - 1, Joint::kRHip);
+  ASSERT_GT(RadToDeg(std::acos(first.normalized().dot(last.normalized()))), 90.0);
+  // The largest second difference of a knee or ankle over frames (m).
+  auto jerkiest = [](const JointTrajectories3d& t) {
+    double worst_m = 0;
+    for (size_t f = 2; f < t.num_frames(); ++f) {
+      for (Joint j : {Joint::kLKnee, Joint::kRKnee, Joint::kLAnkle, Joint::kRAnkle}) {
+        worst_m = std::max(worst_m, (t.at(f, j) - 2 * t.at(f - 1, j) + t.at(f - 2, j)).norm());
+      }
+    }
+    return worst_m;
+  };
+  PathOptions loop;
+  loop.repeat_to_frames = 4 * n;
+  loop.treadmill = true;
+  const JointTrajectories3d t = LayOnPath(turning, loop);
+  EXPECT_LT(FindCycleStretch(turning).mismatch_m, 0.03);
+  EXPECT_LT(jerkiest(t), 2.0 * jerkiest(turning)) << "recorded " << jerkiest(turning) << " m";
+}
+
 TEST(SynthPath, HipWidthAndSplayKeepTheLimbs) {
   const JointTrajectories3d walk = Walk();
   PathOptions path;
