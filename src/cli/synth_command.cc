@@ -16,6 +16,11 @@
 namespace gaitlift::cli {
 namespace {
 
+// --repeat-to: a join whose poses lie further apart than this (RMS, m) is
+// named in the summary. Straight and turning walks of ../shared/data/mocap
+// join at 5-14 mm; a clip without a whole cycle, at 10 cm or more.
+constexpr double kJumpyJoin_m = 0.03;
+
 struct SynthArgs {
   std::string mocap, camera = "paper", camera_name, output, truth, camera_out, units, video;
   synth::SynthOptions options;
@@ -139,6 +144,14 @@ StatusOr<int> RunSynth(const SynthArgs& a, std::ostream& out) {
         << ", " << FormatFixed(c.y(), 3) << ", " << FormatFixed(c.z(), 3) << ") m; written to " << cam_path << grown
         << "\n";
   }
+  if (path.repeat_to_frames > 0) {
+    // How well the looped stretch's ends join (the repeats jump by about this at every join).
+    const synth::CycleStretch c = synth::FindCycleStretch(*recorded);
+    out << "  repeats: frames " << c.first << "-" << c.end << " of the clip looped, their end poses "
+        << FormatFixed(1000.0 * c.mismatch_m, 0) << " mm apart (RMS over the leg joints, heading taken out)"
+        << (c.mismatch_m > kJumpyJoin_m ? ": the clip has no whole gait cycle whose ends match, the repeats jump" : "")
+        << "\n";
+  }
   out << "  points: " << report.observations << " observed, " << report.offscreen << " outside the image, "
       << report.dropped << " dropped, " << report.outliers << " mistracked, " << report.swapped_frames
       << " frames with swapped lower legs; noise "
@@ -201,9 +214,10 @@ Command AddSynthCommand(CLI::App& app) {
                   "other skeletons and trackers put \"the hip\" elsewhere")
       ->capture_default_str();
   sub->add_option("--repeat-to", args->path.repeat_to_frames,
-                  "Loop whole gait cycles of the clip (the stretch whose last pose best matches its first) until\n"
-                  "the walk has this many frames, each repeat carrying on from where the last ended (a walk that\n"
-                  "curves has its turn taken out evenly over the stretch, so the repeats join without turning back)")
+                  "Loop whole gait cycles of the clip (the stretch whose last pose best matches its first, the\n"
+                  "heading taken out; the summary says how far apart they are) until the walk has this many\n"
+                  "frames, each repeat carrying on from where the last ended (a walk that curves has its turn\n"
+                  "taken out evenly over the stretch, so the repeats join without turning back)")
       ->capture_default_str();
   sub->add_flag("--treadmill", args->path.treadmill, "Walk in place: take the mean travel along the walking direction out");
   sub->add_option("--leg-splay", args->path.leg_splay_deg,
