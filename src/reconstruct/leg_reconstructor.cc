@@ -239,10 +239,25 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   constexpr double kOutOfViewGapS = 1.0;
   const std::vector<Stretch> in_view = SeenStretches(in.pixels, in.tracks->times_s, kOutOfViewGapS);
   Tracks2d seen_tracks;
+  // The robust solver needs each leg's hip, knee and ankle seen somewhere in
+  // what it solves: of the stretches, the longest that has them.
+  const bool robust = options.solver == SolverKind::kRobust;
+  const auto longest_whole = [&](const std::vector<Stretch>& s) {
+    const auto shorter = [&](const Stretch& a, const Stretch& b) {
+      const bool wa = !robust || UnseenLegJoints(in.pixels, a, in.legs).empty();
+      const bool wb = !robust || UnseenLegJoints(in.pixels, b, in.legs).empty();
+      return wa != wb ? wb : a.end - a.begin < b.end - b.begin;
+    };
+    return *std::max_element(s.begin(), s.end(), shorter);
+  };
+  const auto whole_note = [](const std::vector<Stretch>& s, Stretch kept) {
+    for (const Stretch& o : s) {
+      if (o.end - o.begin > kept.end - kept.begin) return std::string(" with each leg's hip, knee and ankle seen");
+    }
+    return std::string();
+  };
   if (!in_view.empty()) {
-    const Stretch kept = *std::max_element(in_view.begin(), in_view.end(), [](const Stretch& a, const Stretch& b) {
-      return a.end - a.begin < b.end - b.begin;
-    });
+    const Stretch kept = longest_whole(in_view);
     const auto frame = [&](size_t f) { return std::to_string(tracks.frames[f]); };
     if (in_view.size() > 1) {
       std::string gaps;
@@ -251,7 +266,8 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
       }
       report->warnings.push_back("the subject is out of view (no joint seen for " + FormatFixed(kOutOfViewGapS, 0) +
                                  " s or more) in frames " + gaps + ": solving frames " + frame(kept.begin) + ".." +
-                                 frame(kept.end - 1) + ", the longest stretch in view; the other frames are left out");
+                                 frame(kept.end - 1) + ", the longest stretch in view" + whole_note(in_view, kept) +
+                                 "; the other frames are left out");
     } else if (kept.begin > 0 || kept.end < in.pixels.size()) {
       report->warnings.push_back("frames " + frame(0) + ".." + frame(in.pixels.size() - 1) +
                                  ": the subject is seen only in frames " + frame(kept.begin) + ".." +
@@ -271,23 +287,31 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   // frames out of order): solved as it is, and the gate says so.
   constexpr size_t kMaxSwitches = 3;
   if (stretches.size() > 1 && stretches.size() - 1 <= kMaxSwitches) {
-    const Stretch longest = *std::max_element(stretches.begin(), stretches.end(), [](const Stretch& a, const Stretch& b) {
-      return a.end - a.begin < b.end - b.begin;
-    });
+    const Stretch longest = longest_whole(stretches);
     std::string where;
     for (size_t k = 1; k < stretches.size(); ++k) {
       where += (k > 1 ? ", " : "") + std::to_string(in.tracks->frames[stretches[k].begin]);
     }
     report->subject_changes = stretches.size() - 1;
-    report->warnings.push_back("the tracked person changes at frame" + std::string(stretches.size() > 2 ? "s " : " ") + where +
-                               " (the legs jump further than a person moves): solving frames " +
-                               std::to_string(in.tracks->frames[longest.begin]) + ".." +
-                               std::to_string(in.tracks->frames[longest.end - 1]) +
-                               ", the longest stretch of one person; the other frames are left out");
+    report->warnings.push_back(
+        "the tracked person changes at frame" + std::string(stretches.size() > 2 ? "s " : " ") + where +
+        " (the legs jump further than a person moves): solving frames " +
+        std::to_string(in.tracks->frames[longest.begin]) + ".." + std::to_string(in.tracks->frames[longest.end - 1]) +
+        ", the longest stretch of one person" + whole_note(stretches, longest) + "; the other frames are left out");
     Tracks2d kept = SliceTracks(*in.tracks, longest.begin, longest.end);
     in.pixels = std::vector(in.pixels.begin() + static_cast<long>(longest.begin), in.pixels.begin() + static_cast<long>(longest.end));
     seen_tracks = std::move(kept);
     in.tracks = &seen_tracks;
+  }
+  if (robust && in.pixels.size() < tracks.num_frames()) {
+    const std::string unseen = UnseenLegJoints(in.pixels, {0, in.pixels.size()}, in.legs);
+    if (!unseen.empty()) {
+      return InvalidArgument("tracks: " + unseen + ": no point in frames " + std::to_string(in.tracks->frames.front()) +
+                             ".." + std::to_string(in.tracks->frames.back()) +
+                             ", the stretch to solve (the other frames are out of view or another person); the robust "
+                             "solver needs the hip, knee and ankle of both legs seen at least once in it (frame the "
+                             "whole legs, or move the camera back)");
+    }
   }
   // The first and last frames with less than two thirds of the legs in the
   // image (walking into or out of it) help the solve (the hips' path) but

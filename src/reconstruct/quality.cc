@@ -367,4 +367,19 @@ Stretch MostlySeenPart(const std::vector<std::array<Eigen::Vector2d, kNumJoints>
   return part.begin < part.end ? part : stretch;
 }
 
+std::string UnseenLegJoints(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels, Stretch stretch,
+                            const std::array<bool, 2>& legs) {
+  std::string unseen;
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    if (!legs[static_cast<int>(side)]) continue;
+    const LegJoints lj = LegOf(side);
+    for (Joint j : {lj.hip, lj.knee, lj.ankle}) {
+      bool seen = false;
+      for (size_t f = stretch.begin; f < stretch.end && !seen; ++f) seen = Seen(pixels[f][JointIndex(j)]);
+      if (!seen) unseen += std::string(unseen.empty() ? "" : " ") + std::string(JointName(j));
+    }
+  }
+  return unseen;
+}
+
 }  // namespace gaitlift::reconstruct

@@ -125,4 +125,10 @@ std::vector<Stretch> SeenStretches(const std::vector<std::array<Eigen::Vector2d,
 Stretch MostlySeenPart(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels, Stretch stretch,
                        const std::array<bool, 2>& legs);
 
+// The tracked legs' hips, knees and ankles seen in no frame of the stretch,
+// by name and space-separated ("" when each is seen at least once): a
+// stretch without one cannot be solved for that leg, only made up.
+std::string UnseenLegJoints(const std::vector<std::array<Eigen::Vector2d, kNumJoints>>& pixels, Stretch stretch,
+                            const std::array<bool, 2>& legs);
+
 }  // namespace gaitlift::reconstruct

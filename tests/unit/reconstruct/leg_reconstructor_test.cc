@@ -224,6 +224,39 @@ TEST(RobustSolver, AWalkerOutOfViewForASecondIsSolvedInTheLongestStretchInView) 
   }
 }
 
+// Of the stretches in view, the one solved must see each leg's hip, knee and
+// ankle somewhere: the longest of those that do (a placement seeing the feet
+// only before the walker left the image had its ankles made up from the
+// priors after, 333 mm off, and passed as a walker); none that does is bad
+// input, as a joint never seen at all is.
+TEST(RobustSolver, TheStretchSolvedSeesEveryLegJoint) {
+  Scene s = MakeScene("cmu_ccrig_002_01.bvh", 1.0, 90.0);
+  const size_t n = s.tracks.num_frames();
+  const double fps = (n - 1) / (s.tracks.times_s.back() - s.tracks.times_s.front());
+  const size_t begin = n / 5, end = begin + static_cast<size_t>(1.2 * fps);
+  ASSERT_GT(n - end, begin + 10);
+  Scene gap = s;
+  for (size_t f = begin; f < end; ++f) gap.tracks.points[f].fill(Observation2d());
+  for (size_t f = end; f < n; ++f) {
+    for (Joint j : {Joint::kLAnkle, Joint::kLToe, Joint::kLHeel}) gap.tracks.points[f][JointIndex(j)] = Observation2d();
+  }
+  ReconstructionReport report;
+  auto est = SolveKnown(gap, &report);
+  ASSERT_TRUE(est.ok()) << est.status().message();
+  EXPECT_EQ(est->frames.front(), gap.tracks.frames.front());
+  EXPECT_LE(est->frames.back(), gap.tracks.frames[begin - 1]);
+  bool said = false;
+  for (const std::string& w : report.warnings)
+    said |= w.find("with each leg's hip, knee and ankle seen") != std::string::npos;
+  EXPECT_TRUE(said);
+  // The right knee gone from the first stretch too: neither can be solved.
+  for (size_t f = 0; f < begin; ++f) gap.tracks.points[f][JointIndex(Joint::kRKnee)] = Observation2d();
+  auto none = SolveKnown(gap, &report);
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(none.status().message().find("no point in frames"), std::string::npos) << none.status().message();
+}
+
 // Legs leaving the image change which points are seen, and the box of the
 // points left moves by a leg's length: not another person. A jump of every
 // point is.
