@@ -173,6 +173,48 @@ class QualityGate(CliTestCase):
             frames = [r["frame"] for r in csv.DictReader(f)]
         self.assertEqual((frames[0], frames[-1], len(frames)), (first, end, mostly[-1] - mostly[0] + 1))
 
+    def test_the_stretch_solved_sees_each_leg_joint(self):
+        # In view for the first fifth, out of view for 1.5 s, then back with the feet below the image: the longer
+        # stretch after has no ankle, so the first is solved. With a knee unseen in the first too, neither can be:
+        # exit 2, one line naming the joints and frames, nothing written.
+        n = len(self.rows)
+        times = [float(r[self.col["time"]]) for r in self.rows]
+        first_end = n // 5
+        back = next(k for k in range(first_end, n) if times[k] - times[first_end] >= 1.5)
+        self.assertGreater(n - back, first_end)
+        feet = ("LAnkle", "LToe", "LHeel", "RAnkle", "RToe", "RHeel")
+        rows = []
+        for k, r in enumerate(self.rows):
+            r = list(r)
+            for c, i in self.col.items():
+                joint = c.rsplit("_", 1)[0]
+                if c in ("frame", "time"):
+                    continue
+                if first_end <= k < back or (k >= back and joint in feet):
+                    r[i] = ""
+            rows.append(r)
+        rc, out, err = run("reconstruct", self.tracks("feet_later.csv", rows), "--camera", self.camera, "-o",
+                           self.dir / "j.csv", "--thigh", "0.45", "--shank", "0.45")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("the longest stretch in view with each leg's hip, knee and ankle seen", err)
+        with open(self.dir / "j.csv") as f:
+            frames = [int(r["frame"]) for r in csv.DictReader(f)]
+        self.assertLess(frames[-1], int(self.rows[first_end][0]))
+        for r in rows[:first_end]:
+            for c in ("RKnee_x", "RKnee_y", "RKnee_conf"):
+                r[self.col[c]] = ""
+        out = self.dir / "none.json"
+        listing = sorted(os.listdir(self.dir))
+        rc, _, err = run("reconstruct", self.tracks("no_whole.csv", rows), "--camera", self.camera, "-o", out,
+                         "--thigh", "0.45", "--shank", "0.45", "-q")
+        self.assertEqual(rc, 2, err)
+        errors = [l for l in err.splitlines() if l.startswith("error: ")]
+        self.assertEqual(len(errors), 1, err)
+        self.assertIn("no_whole.csv", errors[0])
+        self.assertIn("LAnkle RAnkle: no point in frames", errors[0])
+        self.assertFalse(out.exists())
+        self.assertEqual(sorted(os.listdir(self.dir)), sorted(listing + ["no_whole.csv"]))
+
     def test_an_impossible_frame_rate_is_refused(self):
         rows = [[r[0], ""] + r[2:] for r in self.rows]
         self.assertRefused(self.tracks("notime.csv", rows), "--fps", "100000", must_contain=["RMS reprojection"])
