@@ -1864,12 +1864,14 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
     keep_end(solver);
     return out;
   }
-  // Above ~40 fps, every k-th frame (about 30 fps) is solved first, then the
-  // full rate from it: the factorisation's cost grows with the frames in a
-  // gait cycle squared (the cycle links), and consecutive frames at 60-120
-  // fps add little that a second, banded pass does not take in.
+  // From 45 fps, every k-th frame (k = fps / 30 rounded: 22.5-37.5 fps) is
+  // solved first, then the full rate from it: the factorisation's cost grows
+  // with the frames in a gait cycle squared (the cycle links), and
+  // consecutive frames at 45-120 fps add little that a second, banded pass
+  // does not take in. At 45-50 fps the two passes were also closer than one
+  // (docs/benchmarks.md, "50 fps").
   const int n = static_cast<int>(in.tracks->num_frames());
-  const int k = static_cast<int>(std::floor(in.fps / kCoarseFps + 0.25));
+  const int k = static_cast<int>(std::lround(in.fps / kCoarseFps));
   if (k < 2 || n < 16 * k) {
     RobustSolver solver(in, options);
     auto out = solver.Run(report, threads);
