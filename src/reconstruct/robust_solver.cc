@@ -1868,7 +1868,7 @@ StatusOr<JointTrajectories3d> SolveRobustSegment(const SolverInput& in, const Le
   // solved first, then the full rate from it: the factorisation's cost grows
   // with the frames in a gait cycle squared (the cycle links), and
   // consecutive frames at 45-120 fps add little that a second, banded pass
-  // does not take in. At 45-50 fps the two passes were also closer than one
+  // does not take in. At 45-50 fps two passes were also more accurate than one
   // (docs/benchmarks.md, "50 fps").
   const int n = static_cast<int>(in.tracks->num_frames());
   const int k = static_cast<int>(std::lround(in.fps / kCoarseFps));
