@@ -282,6 +282,29 @@ void ExpectSameLimbs(const JointTrajectories3d& a, const JointTrajectories3d& b)
   }
 }
 
+// The recorded walk bent onto a circle of this radius, upright.
+JointTrajectories3d Bent(double radius_m) {
+  PathOptions bend;
+  bend.kind = PathOptions::Kind::kCircle;
+  bend.radius_m = radius_m;
+  bend.lean = false;
+  return LayOnPath(Walk(), bend);
+}
+
+// A walk looped with --repeat-to to this many frames, on a treadmill.
+JointTrajectories3d LoopedInPlace(const JointTrajectories3d& walk, size_t frames) {
+  PathOptions loop;
+  loop.repeat_to_frames = frames;
+  loop.treadmill = true;
+  return LayOnPath(walk, loop);
+}
+
+// The hip line's heading about the vertical (right hip -> left hip).
+double Facing(const JointTrajectories3d& t, size_t f) {
+  const Eigen::Vector3d left = t.at(f, Joint::kLHip) - t.at(f, Joint::kRHip);
+  return std::atan2(left.x(), left.z());
+}
+
 TEST(SynthPath, CircleKeepsEachFrameRigidAndFollowsTheRadius) {
   const JointTrajectories3d walk = Walk();
   for (double radius : {1.5, -2.0}) {
@@ -333,25 +356,14 @@ TEST(SynthPath, CircleKeepsEachFrameRigidAndFollowsTheRadius) {
 // pelvis in one frame), the limbs stay rigid and a treadmill keeps the
 // walker in place.
 TEST(SynthPath, ARepeatedCurvingWalkJoinsWithoutTurningBack) {
-  PathOptions bend;
-  bend.kind = PathOptions::Kind::kCircle;
-  bend.radius_m = 6.0;
-  bend.lean = false;
-  const JointTrajectories3d curving = LayOnPath(Walk(), bend);
-  auto facing = [](const JointTrajectories3d& t, size_t f) {
-    const Eigen::Vector3d left = t.at(f, Joint::kLHip) - t.at(f, Joint::kRHip);
-    return std::atan2(left.x(), left.z());
-  };
+  const JointTrajectories3d curving = Bent(6.0);
   const size_t n = curving.num_frames();
-  ASSERT_GT(std::abs(std::remainder(facing(curving, n - 1) - facing(curving, 0), 2 * M_PI)), DegToRad(20));
-  PathOptions loop;
-  loop.repeat_to_frames = 4 * n;
-  loop.treadmill = true;
-  const JointTrajectories3d t = LayOnPath(curving, loop);
+  ASSERT_GT(std::abs(std::remainder(Facing(curving, n - 1) - Facing(curving, 0), 2 * M_PI)), DegToRad(20));
+  const JointTrajectories3d t = LoopedInPlace(curving, 4 * n);
   ASSERT_EQ(t.num_frames(), 4 * n);
   double worst_rad = 0;
   for (size_t f = 1; f < t.num_frames(); ++f) {
-    worst_rad = std::max(worst_rad, std::abs(std::remainder(facing(t, f) - facing(t, f - 1), 2 * M_PI)));
+    worst_rad = std::max(worst_rad, std::abs(std::remainder(Facing(t, f) - Facing(t, f - 1), 2 * M_PI)));
     for (Side side : {Side::kLeft, Side::kRight}) {
       const LegJoints lj = LegOf(side);
       EXPECT_NEAR(Length(t, f, lj.hip, lj.knee), Length(t, f - 1, lj.hip, lj.knee), 0.02) << f;
@@ -371,15 +383,9 @@ TEST(SynthPath, ARepeatedCurvingWalkJoinsWithoutTurningBack) {
 // every join (Bandai-Namco's 96-degree turn looped to 100k frames: a swap
 // "repaired" at each join, and the fit refused).
 TEST(SynthPath, ARepeatedTurningWalkJoinsWherePosesMatch) {
-  PathOptions bend;
-  bend.kind = PathOptions::Kind::kCircle;
-  bend.radius_m = 1.5;
-  bend.lean = false;
-  const JointTrajectories3d turning = LayOnPath(Walk(), bend);
+  const JointTrajectories3d turning = Bent(1.5);
   const size_t n = turning.num_frames();
-  const Eigen::Vector3d first = turning.at(0, Joint::kLHip) - turning.at(0, Joint::kRHip);
-  const Eigen::Vector3d last = turning.at(n - 1, Joint::kLHip) - turning.at(n - 1, Joint::kRHip);
-  ASSERT_GT(RadToDeg(std::acos(first.normalized().dot(last.normalized()))), 90.0);
+  ASSERT_GT(std::abs(std::remainder(Facing(turning, n - 1) - Facing(turning, 0), 2 * M_PI)), DegToRad(90));
   // The largest second difference of a knee or ankle over frames (m).
   auto jerkiest = [](const JointTrajectories3d& t) {
     double worst_m = 0;
@@ -390,10 +396,7 @@ TEST(SynthPath, ARepeatedTurningWalkJoinsWherePosesMatch) {
     }
     return worst_m;
   };
-  PathOptions loop;
-  loop.repeat_to_frames = 4 * n;
-  loop.treadmill = true;
-  const JointTrajectories3d t = LayOnPath(turning, loop);
+  const JointTrajectories3d t = LoopedInPlace(turning, 4 * n);
   EXPECT_LT(FindCycleStretch(turning).mismatch_m, 0.03);
   EXPECT_LT(jerkiest(t), 2.0 * jerkiest(turning)) << "recorded " << jerkiest(turning) << " m";
 }
