@@ -243,12 +243,17 @@ StatusOr<JointTrajectories3d> ReconstructLegs(const Tracks2d& tracks, const came
   // what it solves: of the stretches, the longest that has them.
   const bool robust = options.solver == SolverKind::kRobust;
   const auto longest_whole = [&](const std::vector<Stretch>& s) {
-    const auto shorter = [&](const Stretch& a, const Stretch& b) {
-      const bool wa = !robust || UnseenLegJoints(in.pixels, a, in.legs).empty();
-      const bool wb = !robust || UnseenLegJoints(in.pixels, b, in.legs).empty();
-      return wa != wb ? wb : a.end - a.begin < b.end - b.begin;
-    };
-    return *std::max_element(s.begin(), s.end(), shorter);
+    size_t best = 0;
+    bool best_whole = false;
+    for (size_t k = 0; k < s.size(); ++k) {  // Each stretch's joints looked at once; the first of equals kept.
+      const bool whole = !robust || UnseenLegJoints(in.pixels, s[k], in.legs).empty();
+      if (k == 0 || (whole && !best_whole) ||
+          (whole == best_whole && s[k].end - s[k].begin > s[best].end - s[best].begin)) {
+        best = k;
+        best_whole = whole;
+      }
+    }
+    return s[best];
   };
   const auto whole_note = [](const std::vector<Stretch>& s, Stretch kept) {
     for (const Stretch& o : s) {
